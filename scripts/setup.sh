@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Set up everything CASSL needs, idempotently: Debian build/EGL packages when missing, .venv from
+# requirements.lock, cassl_msgs built with cmake from the ROS 2 wheels, and the cassl package itself.
+# Each step is skipped when its inputs have not changed since it last succeeded (a no-op run takes ~1 s).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+PY="$VENV/bin/python"
+say() { echo "[setup] $*" >&2; }
+
+digest() { (cd "$ROOT" && cat "$@" | sha256sum | cut -d' ' -f1); }
+fresh() { [ -f "$VENV/.stamp-$1" ] && [ "$(cat "$VENV/.stamp-$1")" = "$2" ]; }
+stamp() { echo "$2" > "$VENV/.stamp-$1"; }
+
+# 1. System packages: compilers and cmake for cassl_msgs, EGL/Mesa for offscreen rendering.
+missing=()
+command -v cmake >/dev/null || missing+=(cmake)
+command -v ninja >/dev/null || missing+=(ninja-build)
+command -v g++ >/dev/null || missing+=(g++)
+ldconfig -p | grep -q 'libEGL.so.1 ' || missing+=(libegl1)
+ldconfig -p | grep -q 'libEGL_mesa.so.0 ' || missing+=(libegl-mesa0 libgl1-mesa-dri)
+if [ ${#missing[@]} -gt 0 ]; then
+  say "installing Debian packages: ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >&2
+fi
+
+# 2. The virtual environment, on Python 3.11 (the ROS 2 Jazzy wheels are built for it).
+if [ ! -x "$PY" ]; then
+  PYTHON="${PYTHON:-$(command -v python3.11 || command -v python3)}"
+  "$PYTHON" -c 'import sys; assert sys.version_info[:2] == (3, 11), sys.version' \
+    || { say "Python 3.11 is required (set PYTHON=/path/to/python3.11)"; exit 1; }
+  "$PYTHON" -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
+    || { say "Python headers missing: install python3-dev (or your Python's dev package)"; exit 1; }
+  say "creating $VENV"
+  "$PYTHON" -m venv "$VENV"
+fi
+
+# 3. Python dependencies, exactly as locked.
+lock="$(digest requirements.lock)"
+if ! fresh lock "$lock"; then
+  say "installing requirements.lock"
+  "$PY" -m pip install -q --disable-pip-version-check --no-deps -r "$ROOT/requirements.lock"
+  stamp lock "$lock"
+fi
+
+# 4. cassl_msgs: rosidl code generation with cmake, installed into the venv's prefix.
+msgs="$(digest cassl_msgs/CMakeLists.txt cassl_msgs/package.xml cassl_msgs/msg/* cassl_msgs/srv/* cassl_msgs/action/*)$lock"
+if ! fresh msgs "$msgs"; then
+  say "building cassl_msgs"
+  build="$ROOT/build/cassl_msgs"
+  rm -rf "$build" && mkdir -p "$build"
+  (cd "$build" && AMENT_PREFIX_PATH="$VENV" cmake "$ROOT/cassl_msgs" -G Ninja -DCMAKE_PREFIX_PATH="$VENV" \
+     -DCMAKE_INSTALL_PREFIX="$VENV" -DPython3_EXECUTABLE="$PY" -DBUILD_TESTING=OFF > cmake.log 2>&1 \
+   && AMENT_PREFIX_PATH="$VENV" ninja install > ninja.log 2>&1) \
+    || { say "cassl_msgs build failed; see $build/cmake.log and $build/ninja.log"; tail -20 "$build"/*.log >&2; exit 1; }
+  stamp msgs "$msgs"
+fi
+
+# 5. The cassl package (editable: the checkout is the installation), with its console script and node registry.
+pkg="$(digest pyproject.toml)$lock"
+if ! fresh package "$pkg"; then
+  say "installing cassl (editable)"
+  "$PY" -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e "$ROOT" > "$VENV/pip-editable.log" 2>&1 \
+    || { cat "$VENV/pip-editable.log" >&2; exit 1; }
+  stamp package "$pkg"
+fi

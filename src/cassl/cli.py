@@ -1,0 +1,41 @@
+"""The `cassl` command line: `cassl COMMAND --help` for each command."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from cassl.errors import ConfigError
+
+COMMANDS = {
+    "launch": ("cassl.commands.launch", "start a node graph from a YAML file"),
+    "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
+    "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
+    "nodes": ("cassl.commands.nodes", "list the nodes the launcher can start"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cassl", description="CASSL grasp learning on a ROS 2 node graph.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module, summary) in COMMANDS.items():
+        command = importlib.import_module(module)
+        command.add_arguments(sub.add_parser(name, help=summary, description=command.__doc__))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return importlib.import_module(COMMANDS[args.command][0]).run(args)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

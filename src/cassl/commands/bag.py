@@ -1,0 +1,40 @@
+"""Inspect bags (`cassl bag info BAG...`) or complete a bag whose recorder was killed (`cassl bag recover BAG`)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from cassl.errors import ConfigError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="bag_command", required=True, metavar="ACTION")
+    info = sub.add_parser("info", help="topics, types and message counts")
+    info.add_argument("bags", type=Path, nargs="+")
+    recover = sub.add_parser("recover", help="write the readable messages of a killed recording to a complete bag")
+    recover.add_argument("bag", type=Path)
+    recover.add_argument("-o", "--output", type=Path, help="new bag (default: BAG-recovered)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.bag_command == "recover":
+        from cassl.bag.recover import recover_bag
+
+        output, counts = recover_bag(args.bag, args.output)
+        print(f"recovered {sum(counts.values())} messages into {output}")
+        for topic, count in counts.items():
+            print(f"  {topic:48s} {count}")
+        return 0
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    from cassl.bag.typestore import cassl_typestore
+
+    try:
+        with AnyReader(args.bags, default_typestore=cassl_typestore()) as reader:
+            print(f"{len(args.bags)} bag(s), {reader.message_count} messages, {reader.duration / 1e9:.1f} s")
+            for conn in reader.connections:
+                print(f"  {conn.topic:48s} {conn.msgtype:36s} {conn.msgcount}")
+    except AnyReaderError as exc:
+        raise ConfigError(f"cannot read {', '.join(map(str, args.bags))}: {exc} (try `cassl bag recover`)") from None
+    return 0

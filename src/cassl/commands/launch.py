@@ -1,0 +1,41 @@
+"""Start the nodes a graph file names, each in its own process (or all in one with --single-process).
+
+Sets ROS_DOMAIN_ID (--domain-id, else the graph's, else $ROS_DOMAIN_ID, else 0), keeps DDS discovery on
+this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless --discovery-range or the environment says
+otherwise) and writes the nodes' logs under the run folder. Ctrl-C or SIGTERM stops the nodes in reverse
+order and exits 0; a required node failing stops the rest and exits non-zero, naming it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+from cassl.launch.graph import load_graph
+from cassl.launch.launcher import Launcher, run_single_process
+from cassl.ros_env import ros_environment
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("graph", type=Path, help="graph YAML file (see config/graphs/)")
+    parser.add_argument("--single-process", action="store_true", help="run every node in one executor")
+    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+    parser.add_argument("--discovery-range", choices=["LOCALHOST", "SUBNET", "SYSTEM_DEFAULT", "OFF"],
+                        help="ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST); SUBNET for a multi-host graph")
+    parser.add_argument("--run-dir", type=Path, help="folder for logs and outputs (default runs/launch-TIME)")
+    parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+
+
+def run(args: argparse.Namespace) -> int:
+    graph = load_graph(args.graph)
+    run_dir = (args.run_dir or Path("runs") / time.strftime("launch-%Y%m%d-%H%M%S")).resolve()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    domain = args.domain_id if args.domain_id is not None else graph.domain_id
+    if domain is None:
+        domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    env = ros_environment(domain, args.discovery_range, run_dir / "logs")
+    if args.single_process:
+        return run_single_process(graph, env, run_dir)
+    return Launcher(graph, env, run_dir, args.stop_timeout).run()

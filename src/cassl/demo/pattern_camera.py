@@ -1,0 +1,69 @@
+"""A camera driver stand-in that publishes deterministic RGB-D test frames at a fixed rate.
+
+Publishes rgb/image_raw (rgb8), depth_registered/image_raw (32FC1) and rgb/camera_info under the
+head_camera namespace, like the Fetch's head camera. Frame i carries the stamp i / rate (synthetic time),
+so a recording can be checked frame by frame with pattern_frame(i).
+"""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image
+
+from cassl.demo.pattern import camera_matrix, pattern_frame
+from cassl.errors import ConfigError, NodeFinished
+from cassl.image_conversion import to_image_msg
+
+
+class PatternCamera(Node):
+    """Publishes `count` frames at `rate` Hz, once `wait_for_subscribers` subscribers listen, then exits.
+
+    count 0 publishes until stopped.
+    """
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("pattern_camera", **kwargs)
+        self.rate = float(self.declare_parameter("rate", 30.0).value)
+        self.count = int(self.declare_parameter("count", 0).value)
+        self.frame_id = str(self.declare_parameter("frame_id", "head_camera_rgb_optical_frame").value)
+        self.width = int(self.declare_parameter("width", 640).value)
+        self.height = int(self.declare_parameter("height", 480).value)
+        self.wait_for = int(self.declare_parameter("wait_for_subscribers", 0).value)
+        if not 0 < self.rate <= 1000 or self.count < 0 or self.width <= 0 or self.height <= 0:
+            raise ConfigError("rate must be in (0, 1000] Hz, count >= 0, width and height > 0")
+        depth = int(self.declare_parameter("qos_depth", 30).value)
+        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+        self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
+        self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
+        self.info_pub = self.create_publisher(CameraInfo, "head_camera/rgb/camera_info", qos)
+        self.index = 0
+        self.timer = self.create_timer(1.0 / self.rate, self.publish_frame)
+
+    def publish_frame(self) -> None:
+        """Publish the next frame, or stop the timer once `count` frames are out."""
+        if self.count and self.index >= self.count:
+            raise NodeFinished(0)
+        if self.index == 0 and min(p.get_subscription_count() for p in (self.rgb_pub, self.depth_pub, self.info_pub)) \
+                < self.wait_for:
+            return
+        t_ns = round(self.index * 1e9 / self.rate)
+        stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+        rgb, depth = pattern_frame(self.index, self.width, self.height)
+        self.rgb_pub.publish(to_image_msg(rgb, "rgb8", self.frame_id, stamp))
+        self.depth_pub.publish(to_image_msg(depth, "32FC1", self.frame_id, stamp))
+        self.info_pub.publish(self.camera_info(stamp))
+        self.index += 1
+
+    def camera_info(self, stamp: Time) -> CameraInfo:
+        """CameraInfo for an undistorted pinhole camera of this size."""
+        k = camera_matrix(self.width, self.height)
+        info = CameraInfo(width=self.width, height=self.height, distortion_model="plumb_bob")
+        info.header.stamp = stamp
+        info.header.frame_id = self.frame_id
+        info.d = [0.0] * 5
+        info.k = k.flatten().tolist()
+        info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.p = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info

@@ -1,0 +1,65 @@
+"""numpy <-> sensor_msgs/Image for the encodings the graph uses (no cv_bridge: its PyPI port breaks on numpy 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+ENCODINGS: dict[str, tuple[np.dtype, int]] = {
+    "rgb8": (np.dtype(np.uint8), 3),
+    "bgr8": (np.dtype(np.uint8), 3),
+    "mono8": (np.dtype(np.uint8), 1),
+    "32FC1": (np.dtype("<f4"), 1),
+    "16UC1": (np.dtype("<u2"), 1),
+}
+
+
+def to_image_msg(array: np.ndarray, encoding: str, frame_id: str = "", stamp=None):
+    """Build a sensor_msgs/Image from an HxW or HxWxC array."""
+    from sensor_msgs.msg import Image
+
+    dtype, channels = _encoding(encoding)
+    array = np.ascontiguousarray(array, dtype=dtype)
+    if array.ndim != (2 if channels == 1 else 3) or (channels > 1 and array.shape[2] != channels):
+        raise ValueError(f"array of shape {array.shape} does not fit encoding {encoding}")
+    msg = Image()
+    if stamp is not None:
+        msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(array.shape[0]), int(array.shape[1])
+    msg.encoding = encoding
+    msg.is_bigendian = 0
+    msg.step = int(array.shape[1] * channels * dtype.itemsize)
+    msg.data = array.tobytes()
+    return msg
+
+
+def from_image_msg(msg, expected_encoding: str | None = None) -> np.ndarray:
+    """Return an Image message's pixels as an array (HxW for one channel, HxWxC otherwise).
+
+    Works on rclpy messages and on rosbags-decoded ones. Raises ValueError for an empty image, an
+    unexpected encoding, or a data size that does not match height, width and step.
+    """
+    if expected_encoding is not None and msg.encoding != expected_encoding:
+        raise ValueError(f"expected a {expected_encoding} image, got '{msg.encoding}'")
+    dtype, channels = _encoding(msg.encoding)
+    if msg.height == 0 or msg.width == 0:
+        raise ValueError("empty image (height or width is 0)")
+    row = msg.width * channels * dtype.itemsize
+    if msg.step < row or len(msg.data) != msg.step * msg.height:
+        raise ValueError(
+            f"image data of {len(msg.data)} bytes does not match {msg.height}x{msg.width} {msg.encoding}"
+            f" with step {msg.step}"
+        )
+    if msg.is_bigendian:
+        dtype = dtype.newbyteorder(">")
+    buf = np.frombuffer(msg.data, dtype=np.uint8)
+    rows = buf.reshape(msg.height, msg.step)[:, :row]
+    pixels = np.ascontiguousarray(rows).view(dtype).reshape(msg.height, msg.width, channels)
+    return pixels[:, :, 0] if channels == 1 else pixels
+
+
+def _encoding(encoding: str) -> tuple[np.dtype, int]:
+    try:
+        return ENCODINGS[encoding]
+    except KeyError:
+        raise ValueError(f"unsupported image encoding '{encoding}' (supported: {', '.join(ENCODINGS)})") from None

@@ -1,0 +1,144 @@
+"""Run a graph: one child process per node, output prefixed with the node's name, ordered shutdown.
+
+Children run in the run folder, so relative output paths in node parameters (e.g. the recorder's
+bag_dir) land there.
+
+Nodes start in file order and stop in reverse order (SIGINT, then SIGTERM, then SIGKILL after
+timeouts), when the launcher gets SIGINT/SIGTERM or when a required node exits. Every child asks the
+kernel for SIGKILL should the launcher itself die (PR_SET_PDEATHSIG), so no child outlives it.
+Exit code: 0 after a requested stop or a required node finishing with 0; the node's code (2 for bad
+configuration, else 1) when a required node fails.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+from cassl.launch.graph import Graph, NodeSpec
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+@dataclass
+class Child:
+    spec: NodeSpec
+    process: subprocess.Popen
+    reader: threading.Thread
+    reported: bool = False
+
+
+class Launcher:
+    """Starts a graph's nodes as processes and supervises them until a stop."""
+
+    def __init__(self, graph: Graph, env: dict[str, str], run_dir: Path, stop_timeout: float = 10.0) -> None:
+        self.graph = graph
+        self.env = env
+        self.run_dir = run_dir
+        self.stop_timeout = stop_timeout
+        self.children: list[Child] = []
+        self._stop = threading.Event()
+        self._print_lock = threading.Lock()
+
+    def run(self) -> int:
+        """Start every node, wait for a stop, stop every node; return the exit code."""
+        previous = {s: signal.signal(s, lambda *_: self._stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            code = 0
+            for spec in self.graph.nodes:
+                if self._stop.is_set():
+                    break
+                self.children.append(self._start(spec))
+            while not self._stop.is_set():
+                code = self._check_children()
+                if code is not None:
+                    break
+                self._stop.wait(0.1)
+            else:
+                code = 0
+            self.stop()
+            return code
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+
+    def stop(self) -> None:
+        """Stop the running children in reverse start order."""
+        for child in reversed(self.children):
+            if child.process.poll() is None:
+                self._stop_one(child)
+        for child in self.children:
+            child.reader.join(timeout=2.0)
+
+    def _start(self, spec: NodeSpec) -> Child:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "cassl.run_node", spec.node, *spec.ros_args(self.run_dir)],
+            env=self.env, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            start_new_session=True, preexec_fn=_die_with_parent,
+        )
+        reader = threading.Thread(target=self._relay, args=(spec.name, process), daemon=True)
+        reader.start()
+        self._say(f"started {spec.name} ({spec.node}), pid {process.pid}")
+        return Child(spec, process, reader)
+
+    def _check_children(self) -> int | None:
+        """None while the graph should go on, else the launcher's exit code."""
+        for child in self.children:
+            code = child.process.poll()
+            if code is None or child.reported:
+                continue
+            child.reported = True
+            if not child.spec.required:
+                self._say(f"{child.spec.name} exited with code {code} (not required; the graph goes on)")
+                continue
+            if code == 0:
+                self._say(f"required node {child.spec.name} finished; stopping the graph")
+                return 0
+            reason = "bad configuration" if code == 2 else "crashed" if code < 0 or code == 1 else "failed"
+            self._say(f"error: required node '{child.spec.name}' exited with code {code} ({reason})", error=True)
+            return 2 if code == 2 else 1
+        return None
+
+    def _stop_one(self, child: Child) -> None:
+        for sig, timeout in ((signal.SIGINT, self.stop_timeout), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
+            try:
+                os.killpg(child.process.pid, sig)
+            except ProcessLookupError:
+                return
+            try:
+                child.process.wait(timeout)
+                self._say(f"stopped {child.spec.name} (exit code {child.process.returncode})")
+                return
+            except subprocess.TimeoutExpired:
+                self._say(f"{child.spec.name} did not stop on {signal.Signals(sig).name}")
+
+    def _relay(self, name: str, process: subprocess.Popen) -> None:
+        for raw in process.stdout:
+            self._print(f"[{name}] {raw.decode(errors='replace').rstrip()}")
+
+    def _say(self, text: str, error: bool = False) -> None:
+        self._print(f"[launch] {text}", sys.stderr if error else sys.stdout)
+
+    def _print(self, line: str, stream=None) -> None:
+        with self._print_lock:
+            print(line, file=stream or sys.stdout, flush=True)
+
+
+def run_single_process(graph: Graph, env: dict[str, str], run_dir: Path) -> int:
+    """Run every node of the graph in this process, in one MultiThreadedExecutor."""
+    from cassl.run_node import spin_nodes
+
+    os.environ.clear()
+    os.environ.update(env)
+    os.chdir(run_dir)
+    return spin_nodes([(spec.node, spec.name, spec.ros_args(run_dir)) for spec in graph.nodes])

@@ -1,0 +1,103 @@
+"""Recorder: raw (serialized) subscriptions to configured topics, written to one rosbag2 bag per start.
+
+Parameters (config/recorder.yaml): `bag_dir` and `bag_name` (default: recorder start time), `storage`
+(mcap or sqlite3), `topics` and `types` (parallel lists: topic name and message type, e.g.
+sensor_msgs/msg/Image), `best_effort_topics`, `qos_depth`, `flush_period` [s] and `flush_topics`
+(topics flushed to disk right after each message, e.g. the trial records). The bag is closed cleanly on
+SIGINT/SIGTERM; after SIGKILL, at most `flush_period` seconds of messages are lost, none of
+`flush_topics`, and `cassl bag recover` completes the bag.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+from cassl.bag.writer import ThreadedBagWriter
+from cassl.errors import ConfigError
+
+
+def message_class(msgtype: str) -> type:
+    """Import the rclpy class of a type name like 'sensor_msgs/msg/Image'."""
+    package, kind, name = (msgtype.split("/") + ["", ""])[:3]
+    if kind not in {"msg"} or not package or not name:
+        raise ConfigError(f"bad message type '{msgtype}': expected PACKAGE/msg/NAME")
+    try:
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        raise ConfigError(f"unknown message type '{msgtype}'") from None
+
+
+def unique_bag_path(bag_dir: Path, name: str) -> Path:
+    """bag_dir/name, or bag_dir/name_N with the first N that does not exist yet."""
+    path, n = bag_dir / name, 1
+    while path.exists():
+        path, n = bag_dir / f"{name}_{n}", n + 1
+    return path
+
+
+class RecorderNode(Node):
+    """Writes every message of the configured topics to a bag, flushing periodically."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("recorder", **kwargs)
+        p = self.declare_parameter
+        bag_dir = Path(str(p("bag_dir", "bags").value))
+        bag_name = str(p("bag_name", "").value) or time.strftime("cassl_%Y%m%d_%H%M%S")
+        storage = str(p("storage", "mcap").value)
+        topics = list(p("topics", [""]).value)
+        types = list(p("types", [""]).value)
+        best_effort = set(p("best_effort_topics", [""]).value) - {""}
+        depth = int(p("qos_depth", 100).value)
+        flush_period = float(p("flush_period", 1.0).value)
+        self.flush_topics = set(p("flush_topics", [""]).value) - {""}
+        topics, types = [t for t in topics if t], [t for t in types if t]
+        if not topics or len(topics) != len(types):
+            raise ConfigError("parameters 'topics' and 'types' must be non-empty lists of the same length")
+        if flush_period <= 0:
+            raise ConfigError("parameter 'flush_period' must be > 0")
+        classes = {topic: message_class(msgtype) for topic, msgtype in zip(topics, types)}
+        qos = {
+            topic: QoSProfile(
+                history=HistoryPolicy.KEEP_LAST, depth=depth,
+                reliability=ReliabilityPolicy.BEST_EFFORT if topic in best_effort else ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.VOLATILE,
+            )
+            for topic in topics
+        }
+        self.writer = ThreadedBagWriter(
+            unique_bag_path(bag_dir, bag_name), storage,
+            [(topic, msgtype, [bag_qos(qos[topic])]) for topic, msgtype in zip(topics, types)],
+        )
+        self.get_logger().info(f"recording {len(topics)} topics to {self.writer.path}")
+        for topic in topics:
+            self.create_subscription(classes[topic], topic, lambda data, t=topic: self.record(t, data), qos[topic],
+                                     raw=True)
+        self.flush_timer = self.create_timer(flush_period, self.writer.flush)
+
+    def record(self, topic: str, data: bytes) -> None:
+        """Queue one serialized message, stamped with its receive time (system clock, like ros2 bag)."""
+        self.writer.write(topic, time.time_ns(), data, flush=topic in self.flush_topics)
+
+    def destroy_node(self) -> None:
+        """Close the bag (summary and metadata.yaml), then the node."""
+        self.writer.close()
+        self.get_logger().info(f"closed {self.writer.path}: " + ", ".join(f"{t} {n}" for t, n in self.writer.counts.items()))
+        super().destroy_node()
+
+
+def bag_qos(qos: QoSProfile) -> Qos:
+    """The rosbags form of an rclpy QoS profile, for the bag's offered_qos_profiles metadata."""
+    infinite = QosTime(sec=2147483647, nsec=4294967295)
+    return Qos(
+        history=QosHistory.KEEP_LAST, depth=qos.depth,
+        reliability=QosReliability.RELIABLE if qos.reliability == ReliabilityPolicy.RELIABLE
+        else QosReliability.BEST_EFFORT,
+        durability=QosDurability.VOLATILE, deadline=infinite, lifespan=infinite,
+        liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=infinite, avoid_ros_namespace_conventions=False,
+    )

@@ -1,0 +1,41 @@
+"""The DDS environment every CASSL process runs in: domain, discovery range, logs, transport profile."""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+from pathlib import Path
+
+LOCALHOST = "LOCALHOST"
+_PROFILE = resources.files("cassl") / "data" / "fastdds_localhost.xml"
+
+
+def ros_environment(
+    domain_id: int | None = None,
+    discovery_range: str | None = None,
+    log_dir: Path | None = None,
+    base: dict[str, str] | None = None,
+) -> dict[str, str]:
+    """Return a copy of `base` (default: os.environ) set up for a CASSL graph.
+
+    Discovery stays on this machine (LOCALHOST) unless `discovery_range` or the caller's
+    ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise; on LOCALHOST the shared-memory + loopback Fast DDS
+    profile is used, so camera images go through shared memory and no packet leaves the machine.
+    """
+    env = dict(os.environ if base is None else base)
+    if domain_id is not None:
+        if not 0 <= domain_id <= 232:
+            raise ValueError(f"ROS_DOMAIN_ID must be in 0..232, got {domain_id}")
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range or env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", LOCALHOST)
+    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    if env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == LOCALHOST:
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(_PROFILE)
+    else:
+        env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
+    if log_dir is not None:
+        log_dir.mkdir(parents=True, exist_ok=True)
+        env["ROS_LOG_DIR"] = str(log_dir)
+    env.setdefault("ROS_LOG_DIR", str(Path.cwd() / "runs" / "logs"))
+    env["PYTHONUNBUFFERED"] = "1"
+    return env

@@ -1,0 +1,126 @@
+"""Shared fixtures: a DDS domain of the test's own, nodes started as separate processes, an rclpy client node."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from cassl.ros_env import ros_environment
+
+LOCK_DIR = Path("/tmp/cassl-test-domains")
+
+
+def _claim_domain() -> tuple[int, object]:
+    """A ROS_DOMAIN_ID no other running test on this machine holds (a lock file per domain)."""
+    LOCK_DIR.mkdir(exist_ok=True)
+    for domain in range(101, 233):
+        handle = open(LOCK_DIR / f"{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return domain, handle
+        except BlockingIOError:
+            handle.close()
+    raise RuntimeError("no free ROS_DOMAIN_ID for the test")
+
+
+@pytest.fixture
+def ros_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
+    """Environment for this test's graph: its own domain, discovery on localhost, logs under tmp_path.
+
+    The test process's own os.environ is set the same way, so rclpy in the test joins the same graph.
+    """
+    domain, handle = _claim_domain()
+    env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    yield env
+    handle.close()
+
+
+class NodeProcesses:
+    """Starts registered nodes as child processes; stops them all (and checks they are gone) at teardown."""
+
+    def __init__(self, env: dict[str, str], cwd: Path) -> None:
+        self.env, self.cwd = env, cwd
+        self.processes: list[tuple[str, subprocess.Popen, Path]] = []
+
+    def __call__(self, name: str, params_file: Path | str | None = None, extra_args: tuple[str, ...] = (),
+                 parameters: dict | None = None) -> subprocess.Popen:
+        args = [sys.executable, "-m", "cassl.run_node", name, "--ros-args"]
+        if params_file:
+            args += ["--params-file", str(params_file)]
+        for key, value in (parameters or {}).items():
+            args += ["-p", f"{key}:={value}"]
+        args += list(extra_args)
+        log = self.cwd / f"{name}-{len(self.processes)}.log"
+        process = subprocess.Popen(args, env=self.env, cwd=self.cwd, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+        self.processes.append((name, process, log))
+        return process
+
+    def output(self, process: subprocess.Popen) -> str:
+        """What a started process has printed so far."""
+        return next(log.read_text() for _, p, log in self.processes if p is process)
+
+    def stop_all(self) -> None:
+        for _, process, _ in reversed(self.processes):
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+        deadline = time.monotonic() + 15
+        for _, process, _ in self.processes:
+            try:
+                process.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+
+
+@pytest.fixture
+def start_node(ros_env: dict[str, str], tmp_path: Path) -> Iterator[NodeProcesses]:
+    """start_node(name, params_file=None, extra_args=(), parameters=None) -> Popen, in this test's domain."""
+    nodes = NodeProcesses(ros_env, tmp_path)
+    yield nodes
+    nodes.stop_all()
+
+
+@pytest.fixture
+def ros_node(ros_env: dict[str, str]):
+    """An rclpy node in the test process, in its own context on the test's domain."""
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("test_client", context=context)
+    yield node
+    node.destroy_node()
+    context.try_shutdown()
+
+
+def _spin_until(node, condition, timeout: float = 10.0) -> bool:
+    """Spin `node` until condition() is true or `timeout` seconds pass; return condition()."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    deadline = time.monotonic() + timeout
+    try:
+        while not condition() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.remove_node(node)
+    return condition()
+
+
+@pytest.fixture
+def spin_until():
+    """spin_until(node, condition, timeout=10.0) -> bool: spin until condition() holds."""
+    return _spin_until

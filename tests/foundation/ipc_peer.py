@@ -1,0 +1,55 @@
+"""A peer process for the interface test: it echoes cassl_msgs over a topic, a service and an action.
+
+- subscribes /ipc/controls (GraspControls) and publishes each as a GraspTrial on /ipc/trials;
+- serves /ipc/policy (GetGraspPolicy): answers with the request's bbox centre as the patch;
+- serves the /ipc/gripper action (GripperCommand): two feedback messages, then a result.
+"""
+
+import time
+
+import rclpy
+from cassl_msgs.action import GripperCommand
+from cassl_msgs.msg import GraspControls, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
+from rclpy.action import ActionServer
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+
+
+def main() -> None:
+    rclpy.init()
+    node = rclpy.create_node("ipc_peer")
+    trials = node.create_publisher(GraspTrial, "/ipc/trials", 10)
+
+    def on_controls(msg: GraspControls) -> None:
+        trials.publish(GraspTrial(trial_id=int(msg.bins[0]), controls=msg, success=msg.force > 30.0))
+
+    def on_policy(request, response):
+        box = request.object.bbox
+        response.success = True
+        response.patch_x, response.patch_y = box.x_offset + box.width // 2, box.y_offset + box.height // 2
+        response.controls.mode = GraspControls.MODE_WIDE
+        return response
+
+    def on_gripper(goal_handle):
+        for position in (0.3, 0.6):
+            goal_handle.publish_feedback(GripperCommand.Feedback(finger_positions=[position] * 3, contact=False))
+            time.sleep(0.05)
+        goal_handle.succeed()
+        held = goal_handle.request.command == GripperCommand.Goal.CLOSE
+        return GripperCommand.Result(contact=held, held=held, finger_positions=[0.6] * 3,
+                                     message=f"force {goal_handle.request.force:.1f}")
+
+    node.create_subscription(GraspControls, "/ipc/controls", on_controls, 10)
+    node.create_service(GetGraspPolicy, "/ipc/policy", on_policy)
+    ActionServer(node, GripperCommand, "/ipc/gripper", on_gripper, callback_group=ReentrantCallbackGroup())
+    executor = MultiThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+
+
+if __name__ == "__main__":
+    main()

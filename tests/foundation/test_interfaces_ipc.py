@@ -1,0 +1,61 @@
+"""cassl_msgs messages, a service and an action between two processes over DDS."""
+
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from cassl_msgs.action import GripperCommand
+from cassl_msgs.msg import GraspControls, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
+from rclpy.action import ActionClient
+
+PEER = Path(__file__).with_name("ipc_peer.py")
+
+
+@pytest.fixture
+def peer(ros_env, tmp_path):
+    log = (tmp_path / "peer.log").open("w")
+    process = subprocess.Popen([sys.executable, str(PEER)], env=ros_env, stdout=log, stderr=subprocess.STDOUT)
+    yield process
+    process.send_signal(signal.SIGINT)
+    assert process.wait(10) == 0
+
+
+def test_topic_service_and_action_across_processes(peer, ros_node, spin_until):
+    received: list[GraspTrial] = []
+    ros_node.create_subscription(GraspTrial, "/ipc/trials", received.append, 10)
+    controls = ros_node.create_publisher(GraspControls, "/ipc/controls", 10)
+    assert spin_until(ros_node, lambda: controls.get_subscription_count() > 0 and
+                      ros_node.count_publishers("/ipc/trials") > 0)
+
+    sent = [GraspControls(theta=0.1 * i, force=20.0 + 10 * i, mode=i % 3, bins=[i, 0, 0, 0, 0, 0]) for i in range(4)]
+    for msg in sent:
+        controls.publish(msg)
+    assert spin_until(ros_node, lambda: len(received) == len(sent))
+    assert [t.trial_id for t in received] == [0, 1, 2, 3]
+    assert [t.controls.theta for t in received] == pytest.approx([m.theta for m in sent])
+    assert [t.success for t in received] == [False, False, True, True]
+
+    client = ros_node.create_client(GetGraspPolicy, "/ipc/policy")
+    assert client.wait_for_service(timeout_sec=10)
+    request = GetGraspPolicy.Request()
+    request.object.bbox.x_offset, request.object.bbox.width = 100, 40
+    request.object.bbox.y_offset, request.object.bbox.height = 50, 20
+    future = client.call_async(request)
+    assert spin_until(ros_node, future.done)
+    assert (future.result().patch_x, future.result().patch_y) == (120, 60)
+    assert future.result().controls.mode == GraspControls.MODE_WIDE
+
+    action = ActionClient(ros_node, GripperCommand, "/ipc/gripper")
+    assert action.wait_for_server(timeout_sec=10)
+    feedback: list[GripperCommand.Feedback] = []
+    goal = GripperCommand.Goal(command=GripperCommand.Goal.CLOSE, mode=1, force=42.0)
+    sent_goal = action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
+    assert spin_until(ros_node, sent_goal.done)
+    assert sent_goal.result().accepted
+    result = sent_goal.result().get_result_async()
+    assert spin_until(ros_node, result.done)
+    assert result.result().result.held and result.result().result.message == "force 42.0"
+    assert [f.finger_positions[0] for f in feedback] == pytest.approx([0.3, 0.6])

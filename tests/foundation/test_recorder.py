@@ -1,0 +1,119 @@
+"""The recorder node writes a 30 Hz RGB-D stream and trial records to a bag that plain rosbags reads back."""
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+from cassl_msgs.msg import GraspTrial
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosbags.highlevel import AnyReader
+
+from cassl.demo.pattern import pattern_frame
+
+FRAMES = 90  # 3 s at 30 Hz
+TRIALS = 20
+TOPICS = {
+    "/head_camera/rgb/image_raw": "sensor_msgs/msg/Image",
+    "/head_camera/depth_registered/image_raw": "sensor_msgs/msg/Image",
+    "/head_camera/rgb/camera_info": "sensor_msgs/msg/CameraInfo",
+    "/cassl/trials": "cassl_msgs/msg/GraspTrial",
+}
+
+
+def recorder_params(tmp_path, storage: str, flush_period: float = 1.0) -> dict:
+    topics = ",".join(TOPICS)
+    types = ",".join(TOPICS.values())
+    return {"bag_dir": str(tmp_path / "bags"), "bag_name": "rec", "storage": storage, "topics": f"[{topics}]",
+            "types": f"[{types}]", "flush_topics": "[/cassl/trials]", "flush_period": flush_period}
+
+
+def record_stream(start_node, ros_node, spin_until, params: dict):
+    """Start the recorder, then a camera publishing FRAMES frames, and publish TRIALS trial records."""
+    recorder = start_node("recorder", parameters=params)
+    trials = ros_node.create_publisher(GraspTrial, "/cassl/trials", QoSProfile(depth=100,
+                                       reliability=ReliabilityPolicy.RELIABLE))
+    assert spin_until(ros_node, lambda: all(ros_node.count_subscribers(t) > 0 for t in TOPICS), 20), \
+        "recorder did not subscribe"
+    camera = start_node("pattern_camera", parameters={"rate": 30.0, "count": FRAMES, "wait_for_subscribers": 1})
+    for i in range(TRIALS):
+        trial = GraspTrial(session="rec", trial_id=i, success=i % 3 == 0, object_id=f"obj{i}")
+        trial.controls.force = 15.0 + i
+        trials.publish(trial)
+        spin_until(ros_node, lambda: False, 0.05)
+    return recorder, camera
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_recorder_loses_nothing_and_plain_rosbags_reads_it(storage, tmp_path, start_node, ros_node, spin_until):
+    recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage))
+    assert camera.wait(30) == 0
+    time.sleep(1.0)
+    os.killpg(recorder.pid, signal.SIGINT)
+    assert recorder.wait(15) == 0
+
+    bag = tmp_path / "bags" / "rec"
+    assert (bag / "metadata.yaml").exists()
+    with AnyReader([bag]) as reader:  # no project code: the message definitions come from the bag
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        assert {c.topic: c.msgtype for c in reader.connections} == TOPICS
+        assert counts == {**{t: FRAMES for t in list(TOPICS)[:3]}, "/cassl/trials": TRIALS}, counts
+        qos = [c.ext.offered_qos_profiles for c in reader.connections]
+        assert all(q and q[0].depth == 100 for q in qos)
+        rgb_seen, depth_seen, trial_ids = set(), set(), []
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.msgtype == "sensor_msgs/msg/Image":
+                index = round((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9) * 30)
+                rgb, depth = pattern_frame(index)
+                assert msg.header.frame_id == "head_camera_rgb_optical_frame"
+                if msg.encoding == "rgb8":
+                    assert np.array_equal(msg.data.reshape(480, 640, 3), rgb)
+                    rgb_seen.add(index)
+                else:
+                    assert msg.encoding == "32FC1"
+                    assert np.array_equal(msg.data.view("<f4").reshape(480, 640), depth)
+                    depth_seen.add(index)
+            elif conn.msgtype == "cassl_msgs/msg/GraspTrial":
+                trial_ids.append(msg.trial_id)
+                assert msg.controls.force == 15.0 + msg.trial_id and msg.object_id == f"obj{msg.trial_id}"
+        assert rgb_seen == depth_seen == set(range(FRAMES))
+        assert trial_ids == list(range(TRIALS))
+
+
+def test_mcap_bag_reads_with_the_independent_mcap_reader(tmp_path, start_node, ros_node, spin_until):
+    from mcap_ros2.reader import read_ros2_messages
+
+    recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, "mcap"))
+    assert camera.wait(30) == 0
+    os.killpg(recorder.pid, signal.SIGINT)
+    assert recorder.wait(15) == 0
+    (mcap_file,) = (tmp_path / "bags" / "rec").glob("*.mcap")
+    trial_ids = [m.ros_msg.trial_id for m in read_ros2_messages(str(mcap_file), topics=["/cassl/trials"])]
+    assert trial_ids == list(range(TRIALS))
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_path, start_node, ros_node,
+                                                                   spin_until):
+    from cassl.cli import main
+
+    from sensor_msgs.msg import Image
+
+    seen: list[Image] = []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", seen.append, 100)
+    recorder, _ = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage, flush_period=0.5))
+    assert spin_until(ros_node, lambda: len(seen) >= 45, 30)
+    os.killpg(recorder.pid, signal.SIGKILL)
+    recorder.wait(5)
+    bag = tmp_path / "bags" / "rec"
+    assert not (bag / "metadata.yaml").exists()
+    assert main(["bag", "recover", str(bag)]) == 0
+    with AnyReader([tmp_path / "bags" / "rec-recovered"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        trials = [reader.deserialize(raw, c.msgtype).trial_id for c, _, raw in
+                  reader.messages([c for c in reader.connections if c.topic == "/cassl/trials"])]
+    assert trials == list(range(TRIALS))  # flushed after each record: none lost
+    # at most flush_period (0.5 s, 15 frames) of images lost, plus a few frames of delivery lag
+    assert counts["/head_camera/rgb/image_raw"] >= len(seen) - 20
