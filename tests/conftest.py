@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import fcntl
 import os
 import signal
 import subprocess
@@ -13,22 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from cassl.ros_env import ros_environment
+from cassl.ros_env import claim_domain_id, ros_environment
 
-LOCK_DIR = Path("/tmp/cassl-test-domains")
-
-
-def _claim_domain() -> tuple[int, object]:
-    """A ROS_DOMAIN_ID no other running test on this machine holds (a lock file per domain)."""
-    LOCK_DIR.mkdir(exist_ok=True)
-    for domain in range(101, 233):
-        handle = open(LOCK_DIR / f"{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return domain, handle
-        except BlockingIOError:
-            handle.close()
-    raise RuntimeError("no free ROS_DOMAIN_ID for the test")
 
 
 @pytest.fixture
@@ -37,7 +22,7 @@ def ros_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[st
 
     The test process's own os.environ is set the same way, so rclpy in the test joins the same graph.
     """
-    domain, handle = _claim_domain()
+    domain, handle = claim_domain_id()
     env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
     for key, value in env.items():
         monkeypatch.setenv(key, value)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
 from importlib import resources
 from pathlib import Path
+from typing import TextIO
 
 LOCALHOST = "LOCALHOST"
 _PROFILE = resources.files("cassl") / "data" / "fastdds_localhost.xml"
+LOCK_DIR = Path("/tmp/cassl-domains")
 
 
 def ros_environment(
@@ -39,3 +42,20 @@ def ros_environment(
     env.setdefault("ROS_LOG_DIR", str(Path.cwd() / "runs" / "logs"))
     env["PYTHONUNBUFFERED"] = "1"
     return env
+
+
+def claim_domain_id(first: int = 101, last: int = 232) -> tuple[int, TextIO]:
+    """A ROS_DOMAIN_ID that no other cooperating process on this machine holds, and the lock holding it.
+
+    Each domain has a lock file under /tmp/cassl-domains; keep the returned handle open while the graph
+    runs (closing it releases the domain). Tests, benchmarks and demos use this to never share a graph.
+    """
+    LOCK_DIR.mkdir(exist_ok=True)
+    for domain in range(first, last + 1):
+        handle = open(LOCK_DIR / f"{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return domain, handle
+        except BlockingIOError:
+            handle.close()
+    raise RuntimeError(f"every ROS_DOMAIN_ID in {first}..{last} is in use on this machine")

@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from cassl.ros_env import ros_environment
+from cassl.ros_env import claim_domain_id, ros_environment
 
 GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
 
@@ -21,13 +21,14 @@ GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="how long to record")
     parser.add_argument("--requests", type=int, default=10, help="policy service calls to make")
-    parser.add_argument("--domain-id", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--run-dir", type=Path, help="output folder (default runs/demo-TIME)")
 
 
 def run(args: argparse.Namespace) -> int:
     run_dir = (args.run_dir or Path("runs") / time.strftime("demo-%Y%m%d-%H%M%S")).resolve()
-    env = ros_environment(args.domain_id, log_dir=run_dir / "logs")
+    domain, _lock = (args.domain_id, None) if args.domain_id is not None else claim_domain_id()
+    env = ros_environment(domain, log_dir=run_dir / "logs")
     os.environ.update(env)
     launch = subprocess.Popen(
         [sys.executable, "-m", "cassl.cli", "launch", str(GRAPH), "--run-dir", str(run_dir)], env=env,

@@ -1,0 +1,71 @@
+"""Policy checkpoints: torch.save of a plain dict with the weights, the configs, the data digest,
+the stage and the curriculum. Loading refuses a file that is not one, or a network that differs."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from .network import NetworkConfig, PolicyNet
+from .training import TrainConfig
+
+FORMAT = "cassl-policy/1"
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that is missing, corrupt, or does not match what the caller expects."""
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A loaded checkpoint's model and what it records."""
+
+    model: PolicyNet
+    train: TrainConfig
+    data_digest: str
+    stage: int
+    curriculum: tuple[str, ...]
+
+
+def save_checkpoint(
+    path: str | Path, model: PolicyNet, train: TrainConfig, data_digest: str, stage: int, curriculum: tuple[str, ...]
+) -> None:
+    """Write a checkpoint (atomically: a temporary file renamed into place)."""
+    if model.config != train.network:
+        raise CheckpointError(f"model is {model.config} but the train config says {train.network}")
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save({
+        "format": FORMAT, "train": train.to_dict(), "data_digest": data_digest, "stage": int(stage),
+        "curriculum": list(curriculum), "state_dict": {k: v.cpu() for k, v in model.state_dict().items()},
+    }, tmp)
+    tmp.replace(path)
+
+
+def load_checkpoint(path: str | Path, expect: NetworkConfig | None = None, device: str = "cpu") -> Checkpoint:
+    """Load a checkpoint; with `expect`, its network (trunk, input size, bins, ...) must match."""
+    path = Path(path)
+    try:
+        blob = torch.load(path, map_location=device, weights_only=True)
+    except FileNotFoundError:
+        raise CheckpointError(f"{path}: no such checkpoint") from None
+    except Exception as e:  # torch raises many types for a damaged file
+        raise CheckpointError(f"{path}: not a readable checkpoint ({type(e).__name__})") from None
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: not a {FORMAT} checkpoint")
+    try:
+        train = TrainConfig.from_dict(blob["train"])
+    except (KeyError, TypeError, ValueError) as e:
+        raise CheckpointError(f"{path}: bad configuration ({e})") from None
+    if expect is not None and train.network != expect:
+        diff = [f"{k} {a!r} != {b!r}" for k, a, b in
+                ((k, train.network.to_dict()[k], expect.to_dict()[k]) for k in expect.to_dict()) if a != b]
+        raise CheckpointError(f"{path}: network mismatch: checkpoint vs expected: {'; '.join(diff)}")
+    model = PolicyNet(train.network, pretrained=False)
+    try:
+        model.load_state_dict(blob["state_dict"])
+    except (KeyError, RuntimeError) as e:
+        raise CheckpointError(f"{path}: weights do not fit the network ({str(e).splitlines()[0]})") from None
+    model.to(device).eval()
+    return Checkpoint(model, train, str(blob["data_digest"]), int(blob["stage"]), tuple(blob["curriculum"]))

@@ -1,0 +1,193 @@
+"""Trial records and training sets: from memory or from rosbag2 bags of cassl_msgs/GraspTrial.
+
+A trial trains the policy when its grasp was executed (success, missed, slipped, collision); trials
+that never reached the object (unreachable, plan failed, no detection, timeout, error) do not, and
+count as not executed in the sensitivity outcomes (NaN).
+"""
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from rosbags.typesys.store import Typestore
+
+from cassl.bag.typestore import cassl_typestore
+from cassl.image_conversion import from_image_msg
+
+from .controls import K, check_values, values_to_bins
+from .patches import Box, extract_patch, patch_side
+
+TRIALS_TOPIC = "/cassl/trials"
+BIN_NONE = -1
+OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION = 0, 1, 2, 3
+EXECUTED_OUTCOMES = frozenset({OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION})
+
+
+class DatasetError(ValueError):
+    """Trial records that cannot form a dataset (conflicting duplicates, bad images, no trials)."""
+
+
+@dataclass(frozen=True, eq=False)
+class TrialRecord:
+    """One grasp trial as the learner needs it. Boxes are x, y, width, height in full-image pixels;
+    `crop` is the HxWx3 uint8 RGB image around the detection, lying at `crop_roi`."""
+
+    trial_id: int
+    session: str
+    phase: int
+    stage: int
+    design_row: int
+    object_id: str
+    crop: np.ndarray
+    crop_roi: Box
+    bbox: Box
+    patch: tuple[int, int]
+    bins: np.ndarray
+    values: np.ndarray
+    rules: np.ndarray
+    success: bool
+    outcome: int
+
+    @property
+    def key(self) -> tuple[str, int]:
+        return self.session, self.trial_id
+
+    @property
+    def executed(self) -> bool:
+        return self.outcome in EXECUTED_OUTCOMES
+
+    def same_as(self, other: "TrialRecord") -> bool:
+        """Field-by-field equality, arrays included."""
+        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
+
+def _box(roi) -> Box:
+    return int(roi.x_offset), int(roi.y_offset), int(roi.width), int(roi.height)
+
+
+def record_from_message(msg) -> TrialRecord:
+    """TrialRecord from anything with GraspTrial's fields (an rclpy message or a rosbags-decoded one)."""
+    c = msg.controls
+    values = np.array([c.theta, c.alpha, c.beta, c.height, c.mode, c.force], dtype=float)
+    where = f"trial {msg.session}/{msg.trial_id}"
+    try:
+        check_values(values)
+        crop = from_image_msg(msg.object_crop)
+    except ValueError as e:
+        raise DatasetError(f"{where}: {e}") from None
+    if msg.object_crop.encoding == "bgr8":
+        crop = crop[:, :, ::-1]
+    elif msg.object_crop.encoding != "rgb8":
+        raise DatasetError(f"{where}: object_crop must be rgb8 or bgr8, got {msg.object_crop.encoding}")
+    bins = np.asarray(c.bins, dtype=np.int64)
+    bins = np.where(bins == BIN_NONE, values_to_bins(values), bins)
+    return TrialRecord(
+        trial_id=int(msg.trial_id), session=str(msg.session), phase=int(msg.phase), stage=int(msg.stage),
+        design_row=int(msg.design_row), object_id=str(msg.object_id), crop=np.ascontiguousarray(crop),
+        crop_roi=_box(msg.crop_roi), bbox=_box(msg.detection.bbox), patch=(int(msg.patch_x), int(msg.patch_y)),
+        bins=bins, values=values, rules=np.asarray(msg.sampling_rules, dtype=np.uint8),
+        success=bool(msg.success), outcome=int(msg.outcome),
+    )
+
+
+def deduplicate(records: Iterable[TrialRecord]) -> list[TrialRecord]:
+    """One record per (session, trial_id), sorted by it; identical duplicates merge, differing ones raise."""
+    unique: dict[tuple[str, int], TrialRecord] = {}
+    for r in records:
+        seen = unique.setdefault(r.key, r)
+        if seen is not r and not seen.same_as(r):
+            raise DatasetError(f"trial {r.session}/{r.trial_id} appears twice with different contents")
+    return [unique[k] for k in sorted(unique)]
+
+
+def load_bags(
+    paths: Sequence[str | Path], topic: str = TRIALS_TOPIC, typestore: Typestore | None = None
+) -> list[TrialRecord]:
+    """Every trial on `topic` in the given bags, deduplicated across overlapping bags.
+
+    typestore defaults to cassl.bag.typestore.cassl_typestore() (Jazzy + cassl_msgs)."""
+    records = []
+    with AnyReader([Path(p) for p in paths], default_typestore=typestore or cassl_typestore()) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        for connection, _, raw in reader.messages(connections=connections):
+            records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
+    return deduplicate(records)
+
+
+def design_outcomes(records: Iterable[TrialRecord], rows: int) -> np.ndarray:
+    """Outcome per design row for sensitivity analysis: 1/0 if executed, NaN if missing or not executed."""
+    y = np.full(rows, np.nan)
+    seen: set[int] = set()
+    for r in records:
+        if r.design_row < 0:
+            continue
+        if not r.design_row < rows:
+            raise DatasetError(f"trial {r.session}/{r.trial_id}: design row {r.design_row} outside 0..{rows - 1}")
+        if r.design_row in seen:
+            raise DatasetError(f"design row {r.design_row} has more than one trial")
+        seen.add(r.design_row)
+        if r.executed:
+            y[r.design_row] = float(r.success)
+    return y
+
+
+@dataclass(frozen=True)
+class TrialDataset:
+    """Training arrays: images (N, S, S, 3) uint8, bins (N, 6) int64, success (N,) float32,
+    objects (N,) str, stages (N,) int64."""
+
+    images: np.ndarray
+    bins: np.ndarray
+    success: np.ndarray
+    objects: np.ndarray
+    stages: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.images)
+        if any(len(a) != n for a in (self.bins, self.success, self.objects, self.stages)):
+            raise DatasetError("dataset arrays differ in length")
+        if self.bins.shape[1:] != (K,):
+            raise DatasetError(f"bins must be (N, {K}), got {self.bins.shape}")
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def subset(self, index: np.ndarray) -> "TrialDataset":
+        return TrialDataset(self.images[index], self.bins[index], self.success[index], self.objects[index],
+                            self.stages[index])
+
+    def digest(self) -> str:
+        """sha256 over all arrays: names the data a checkpoint was trained on."""
+        h = hashlib.sha256()
+        for a in (self.images, self.bins, self.success, self.stages):
+            h.update(np.ascontiguousarray(a).tobytes())
+        h.update("\n".join(self.objects.tolist()).encode())
+        return h.hexdigest()
+
+
+def concatenate(datasets: Sequence[TrialDataset]) -> TrialDataset:
+    """Aggregate datasets (D_k = {D_k-1, d_k})."""
+    return TrialDataset(*(np.concatenate([getattr(d, f.name) for d in datasets]) for f in fields(TrialDataset)))
+
+
+def build_dataset(records: Iterable[TrialRecord], input_size: int, patch_scale: float = 1.0) -> TrialDataset:
+    """The executed trials' patches (cut from each crop around the applied patch centre) and labels."""
+    executed = [r for r in records if r.executed]
+    if not executed:
+        raise DatasetError("no executed trials to train on")
+    images = np.stack([
+        extract_patch(r.crop, (r.patch[0] - r.crop_roi[0], r.patch[1] - r.crop_roi[1]),
+                      patch_side(r.bbox, patch_scale), input_size)
+        for r in executed
+    ])
+    return TrialDataset(
+        images=images,
+        bins=np.stack([r.bins for r in executed]).astype(np.int64),
+        success=np.array([r.success for r in executed], dtype=np.float32),
+        objects=np.array([r.object_id for r in executed]),
+        stages=np.array([r.stage for r in executed], dtype=np.int64),
+    )

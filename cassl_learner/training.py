@@ -1,0 +1,116 @@
+"""Training one curriculum stage: fine-tune on the aggregated data, the newest stage sampled 2.5x.
+
+The loop, top to bottom: split the objects into train and validation, build (or take) the model, then
+each epoch draw len(train) examples with replacement (weight new_weight for the newest stage's
+examples, 1 for older ones), take Adam steps on the Eqn. 3 loss, and score the validation set.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import torch
+
+from .datasets import DatasetError, TrialDataset
+from .network import NetworkConfig, PolicyNet, grasp_loss
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Hyperparameters of a stage (paper: Adam, lr 1e-4, 15-20 epochs, new data 2.5x)."""
+
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    epochs: int = 15
+    batch_size: int = 64
+    lr: float = 1e-4
+    new_weight: float = 2.5
+    val_fraction: float = 0.2
+    seed: int = 0
+    device: str = "cpu"
+
+    def to_dict(self) -> dict:
+        return {**asdict(self), "network": self.network.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TrainConfig":
+        return cls(**{**d, "network": NetworkConfig.from_dict(d["network"])})
+
+
+def split_by_object(objects: np.ndarray, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Train and validation example indices; every object's examples fall on one side."""
+    names = np.unique(objects)
+    n_val = int(round(val_fraction * len(names)))
+    if val_fraction > 0 and len(names) > 1:
+        n_val = min(max(n_val, 1), len(names) - 1)
+    val_names = np.random.default_rng(seed).permutation(names)[:n_val]
+    is_val = np.isin(objects, val_names)
+    return np.flatnonzero(~is_val), np.flatnonzero(is_val)
+
+
+def draw_epoch(stages: np.ndarray, new_weight: float, generator: torch.Generator) -> np.ndarray:
+    """len(stages) example indices drawn with replacement; the newest stage's examples weigh new_weight, others 1."""
+    weights = torch.where(torch.from_numpy(stages == stages.max()), new_weight, 1.0).double()
+    return torch.multinomial(weights, len(stages), replacement=True, generator=generator).numpy()
+
+
+def _batch(data: TrialDataset, index: np.ndarray, device: str) -> tuple[torch.Tensor, ...]:
+    return (torch.from_numpy(data.images[index]).to(device), torch.from_numpy(data.bins[index]).to(device),
+            torch.from_numpy(data.success[index]).to(device))
+
+
+def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device: str = "cpu") -> dict:
+    """Mean loss and accuracy of the applied bins' predictions (p > 0.5 vs the outcome), over all six controls."""
+    model.eval()
+    loss, correct, n = 0.0, 0, len(data)
+    with torch.inference_mode():
+        for start in range(0, n, batch_size):
+            images, bins, success = _batch(data, np.arange(start, min(start + batch_size, n)), device)
+            logits = model(images)
+            loss += float(grasp_loss(logits, bins, success)) * len(images)
+            for i, z in enumerate(logits):
+                applied = z.gather(1, bins[:, i : i + 1]).squeeze(1)
+                correct += int(((applied > 0).float() == success).sum())
+    return {"loss": loss / n, "accuracy": correct / (n * len(data.bins[0]))}
+
+
+def train_stage(
+    data: TrialDataset, config: TrainConfig, model: PolicyNet | None = None, pretrained: bool = True
+) -> tuple[PolicyNet, list[dict]]:
+    """Train (or fine-tune `model`) on aggregated data whose newest stage is max(data.stages).
+
+    Returns the model and one dict per epoch (train loss; val loss and accuracy when there is a split)."""
+    if len(data) == 0:
+        raise DatasetError("no training trials")
+    if len(np.unique(data.success)) < 2:
+        word = "succeeded" if data.success[0] else "failed"
+        raise DatasetError(f"all {len(data)} training trials {word}: nothing to learn from")
+    torch.manual_seed(config.seed)
+    rng = torch.Generator().manual_seed(config.seed)
+    train_idx, val_idx = split_by_object(data.objects, config.val_fraction, config.seed)
+    train, val = data.subset(train_idx), data.subset(val_idx)
+    if model is None:
+        model = PolicyNet(config.network, pretrained=pretrained)
+    elif model.config != config.network:
+        raise ValueError(f"model is {model.config}, config asks for {config.network}")
+    model.to(config.device)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+
+    history = []
+    for epoch in range(config.epochs):
+        model.train()
+        draws = draw_epoch(train.stages, config.new_weight, rng)
+        total = 0.0
+        for start in range(0, len(draws), config.batch_size):
+            images, bins, success = _batch(train, draws[start : start + config.batch_size], config.device)
+            if len(images) < 2:  # batch norm needs two examples
+                continue
+            loss = grasp_loss(model(images), bins, success)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(images)
+        row = {"epoch": epoch, "train_loss": total / len(draws)}
+        if len(val):
+            row.update({f"val_{k}": v for k, v in evaluate(model, val, device=config.device).items()})
+        history.append(row)
+    return model, history

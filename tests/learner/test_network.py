@@ -1,0 +1,49 @@
+import numpy as np
+import pytest
+import torch
+from torch.nn import functional as F
+
+from cassl_learner.controls import BINS
+from cassl_learner.network import NetworkConfig, PolicyNet, grasp_loss
+
+
+@pytest.mark.parametrize("trunk, size", [("compact", 64), ("alexnet", 224), ("efficientnet_lite0", 64)])
+def test_heads_per_control(trunk, size):
+    net = PolicyNet(NetworkConfig(trunk=trunk, input_size=size)).eval()
+    logits = net(torch.zeros(2, size, size, 3, dtype=torch.uint8))
+    assert [z.shape for z in logits] == [(2, n) for n in BINS]
+    assert sum(isinstance(m, torch.nn.Dropout) and m.p == 0.5 for m in net.modules()) == 7
+
+
+def test_loss_is_eqn_3_on_applied_bins_only():
+    torch.manual_seed(0)
+    logits = [torch.randn(4, n, requires_grad=True) for n in BINS]
+    bins = torch.tensor([[0, 1, 2, 3, 1, 19], [5, 0, 0, 0, 0, 0], [19, 9, 9, 4, 2, 7], [3, 3, 3, 3, 2, 3]])
+    success = torch.tensor([1.0, 0.0, 1.0, 0.0])
+    loss = grasp_loss(logits, bins, success)
+    manual = sum(F.binary_cross_entropy(torch.sigmoid(z[torch.arange(4), bins[:, i]]), success)
+                 for i, z in enumerate(logits))
+    assert loss.item() == pytest.approx(manual.item(), rel=1e-6)
+    loss.backward()
+    for i, z in enumerate(logits):  # every control back-propagates, and only through its applied bin
+        applied = torch.zeros_like(z, dtype=torch.bool)
+        applied[torch.arange(4), bins[:, i]] = True
+        assert torch.all(z.grad[~applied] == 0) and torch.all(z.grad[applied] != 0)
+
+
+def test_config_checks():
+    with pytest.raises(ValueError, match="unknown trunk 'vgg'"):
+        NetworkConfig(trunk="vgg")
+    with pytest.raises(ValueError, match="at least 32 px"):
+        NetworkConfig(input_size=16)
+    c = NetworkConfig(trunk="alexnet", input_size=224)
+    assert NetworkConfig.from_dict(c.to_dict()) == c
+
+
+def test_pretrained_trunk_differs_from_scratch():
+    a = PolicyNet(NetworkConfig(trunk="efficientnet_lite0", input_size=64), pretrained=True)
+    b = PolicyNet(NetworkConfig(trunk="efficientnet_lite0", input_size=64), pretrained=False)
+    wa = a.trunk[0].net._conv_stem.weight
+    wb = b.trunk[0].net._conv_stem.weight
+    assert not torch.allclose(wa, wb)
+    assert np.isfinite(wa.detach().numpy()).all()
