@@ -9,7 +9,8 @@ VENV="$ROOT/.venv"
 PY="$VENV/bin/python"
 say() { echo "[setup] $*" >&2; }
 
-digest() { (cd "$ROOT" && cat "$@" | sha256sum | cut -d' ' -f1); }
+# digest PATTERN...: hash of the files the patterns match in the checkout (globs expand there).
+digest() { (cd "$ROOT" && cat $* | sha256sum | cut -d' ' -f1); }
 fresh() { [ -f "$VENV/.stamp-$1" ] && [ "$(cat "$VENV/.stamp-$1")" = "$2" ]; }
 stamp() { echo "$2" > "$VENV/.stamp-$1"; }
 
@@ -46,7 +47,7 @@ if ! fresh lock "$lock"; then
 fi
 
 # 4. cassl_msgs: rosidl code generation with cmake, installed into the venv's prefix.
-msgs="$(digest cassl_msgs/CMakeLists.txt cassl_msgs/package.xml cassl_msgs/msg/* cassl_msgs/srv/* cassl_msgs/action/*)$lock"
+msgs="$(digest 'cassl_msgs/CMakeLists.txt cassl_msgs/package.xml cassl_msgs/msg/* cassl_msgs/srv/* cassl_msgs/action/*')$lock"
 if ! fresh msgs "$msgs"; then
   say "building cassl_msgs"
   build="$ROOT/build/cassl_msgs"

@@ -29,14 +29,16 @@ def recorder_params(tmp_path, storage: str, flush_period: float = 1.0) -> dict:
             "types": f"[{types}]", "flush_topics": "[/cassl/trials]", "flush_period": flush_period}
 
 
-def record_stream(start_node, ros_node, spin_until, params: dict):
-    """Start the recorder, then a camera publishing FRAMES frames, and publish TRIALS trial records."""
+def record_stream(start_node, ros_node, spin_until, params: dict, camera_subscribers: int = 1):
+    """Start the recorder, then a camera publishing FRAMES frames once `camera_subscribers` listen,
+    and publish TRIALS trial records."""
     recorder = start_node("recorder", parameters=params)
     trials = ros_node.create_publisher(GraspTrial, "/cassl/trials", QoSProfile(depth=100,
                                        reliability=ReliabilityPolicy.RELIABLE))
     assert spin_until(ros_node, lambda: all(ros_node.count_subscribers(t) > 0 for t in TOPICS), 20), \
         "recorder did not subscribe"
-    camera = start_node("pattern_camera", parameters={"rate": 30.0, "count": FRAMES, "wait_for_subscribers": 1})
+    camera = start_node("pattern_camera", parameters={"rate": 30.0, "count": FRAMES,
+                                                       "wait_for_subscribers": camera_subscribers})
     for i in range(TRIALS):
         trial = GraspTrial(session="rec", trial_id=i, success=i % 3 == 0, object_id=f"obj{i}")
         trial.controls.force = 15.0 + i
@@ -103,7 +105,8 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
 
     seen: list[Image] = []
     ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", seen.append, 100)
-    recorder, _ = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage, flush_period=0.5))
+    recorder, _ = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage, flush_period=0.5),
+                                camera_subscribers=2)
     assert spin_until(ros_node, lambda: len(seen) >= 45, 30)
     os.killpg(recorder.pid, signal.SIGKILL)
     recorder.wait(5)

@@ -18,7 +18,8 @@ from cassl.image_conversion import to_image_msg
 
 
 class PatternCamera(Node):
-    """Publishes `count` frames at `rate` Hz, once `wait_for_subscribers` subscribers listen, then exits.
+    """Publishes `count` frames at `rate` Hz, once `wait_for_subscribers` subscribers listen to the
+    RGB image, then exits.
 
     count 0 publishes until stopped.
     """
@@ -45,8 +46,7 @@ class PatternCamera(Node):
         """Publish the next frame, or stop the timer once `count` frames are out."""
         if self.count and self.index >= self.count:
             raise NodeFinished(0)
-        if self.index == 0 and min(p.get_subscription_count() for p in (self.rgb_pub, self.depth_pub, self.info_pub)) \
-                < self.wait_for:
+        if self.index == 0 and self.rgb_pub.get_subscription_count() < self.wait_for:
             return
         t_ns = round(self.index * 1e9 / self.rate)
         stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
