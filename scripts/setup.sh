@@ -42,7 +42,8 @@ fi
 lock="$(digest requirements.lock)"
 if ! fresh lock "$lock"; then
   say "installing requirements.lock"
-  "$PY" -m pip install -q --disable-pip-version-check --no-deps -r "$ROOT/requirements.lock"
+  "$PY" -m pip install -q --disable-pip-version-check --no-deps -r "$ROOT/requirements.lock" > "$VENV/pip-lock.log" 2>&1 \
+    || { grep -v "^WARNING: Location" "$VENV/pip-lock.log" | tail -30 >&2; exit 1; }
   stamp lock "$lock"
 fi
 

@@ -1,0 +1,164 @@
+"""`cassl launch`: nodes in separate processes, ordered stop, required-node failure, no orphans, bad input."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+CONFIG = Path(__file__).resolve().parents[2] / "config"
+
+
+def alive(pid: int) -> bool:
+    """True while the process exists and is not a zombie."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state not in {"Z", "X"}
+
+
+class Launch:
+    """`cassl launch` in a child process, its output collected line by line."""
+
+    def __init__(self, graph: Path, env: dict, run_dir: Path, *extra: str) -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "cassl.cli", "launch", str(graph), "--run-dir", str(run_dir), *extra],
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        self.lines: list[str] = []
+        self.errors: list[str] = []
+        for stream, sink in ((self.process.stdout, self.lines), (self.process.stderr, self.errors)):
+            threading.Thread(target=lambda s=stream, k=sink: k.extend(iter(s.readline, "")), daemon=True).start()
+
+    def wait_for(self, pattern: str, count: int = 1, timeout: float = 30.0) -> None:
+        deadline = time.monotonic() + timeout
+        while sum(bool(re.search(pattern, line)) for line in list(self.lines)) < count:
+            assert time.monotonic() < deadline, f"no {pattern!r} in output:\n{''.join(self.lines + self.errors)}"
+            assert self.process.poll() is None, f"launcher exited early:\n{''.join(self.lines + self.errors)}"
+            time.sleep(0.05)
+
+    def pids(self) -> dict[str, int]:
+        found = (re.search(r"started (\w+) \(\w+\), pid (\d+)", line) for line in self.lines)
+        return {m.group(1): int(m.group(2)) for m in found if m}
+
+    def output(self) -> str:
+        return "".join(self.lines + self.errors)
+
+
+def write_graph(tmp_path: Path, nodes: list[dict]) -> Path:
+    path = tmp_path / "graph.yaml"
+    path.write_text(yaml.safe_dump({"nodes": nodes}))
+    return path
+
+
+def demo_graph(tmp_path: Path) -> Path:
+    return write_graph(tmp_path, [
+        {"name": "recorder", "node": "recorder", "params": str(CONFIG / "demo" / "recorder.yaml")},
+        {"name": "head_camera", "node": "pattern_camera", "parameters": {"rate": 10.0}},
+        {"name": "policy_echo", "node": "policy_echo"},
+    ])
+
+
+def started_graph(tmp_path: Path, ros_env: dict, *extra: str) -> Launch:
+    launch = Launch(demo_graph(tmp_path), ros_env, tmp_path / "run", *extra)
+    launch.wait_for(r"\[launch\] started", 3)
+    launch.wait_for(r"\[recorder\].*recording 4 topics")
+    return launch
+
+
+def assert_all_gone(pids) -> None:
+    deadline = time.monotonic() + 10
+    while any(alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [p for p in pids if alive(p)], "child processes left running"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_stops_every_node_in_reverse_order_and_exits_0(sig, tmp_path, ros_env):
+    launch = started_graph(tmp_path, ros_env)
+    pids = launch.pids()
+    assert set(pids) == {"recorder", "head_camera", "policy_echo"} and all(alive(p) for p in pids.values())
+    launch.process.send_signal(sig)
+    assert launch.process.wait(60) == 0, launch.output()
+    stops = [m.group(1) for m in (re.search(r"\[launch\] stopped (\w+) \(exit code 0\)", l) for l in launch.lines) if m]
+    assert stops == ["policy_echo", "head_camera", "recorder"], launch.output()
+    assert_all_gone(pids.values())
+    (bag,) = (tmp_path / "run" / "bags").iterdir()  # relative bag_dir lands in the run folder
+    assert (bag / "metadata.yaml").exists()  # the recorder closed its bag
+
+
+def test_crashed_required_node_stops_the_graph_and_is_named(tmp_path, ros_env):
+    launch = started_graph(tmp_path, ros_env)
+    pids = launch.pids()
+    os.kill(pids["head_camera"], signal.SIGKILL)
+    assert launch.process.wait(60) == 1
+    assert "required node 'head_camera' exited with code -9" in launch.output()
+    assert_all_gone(pids.values())
+
+
+def test_killed_launcher_leaves_no_child(tmp_path, ros_env):
+    launch = started_graph(tmp_path, ros_env)
+    pids = launch.pids()
+    launch.process.kill()
+    launch.process.wait(10)
+    assert_all_gone(pids.values())
+
+
+def test_optional_node_exit_does_not_stop_the_graph(tmp_path, ros_env):
+    graph = write_graph(tmp_path, [
+        {"name": "head_camera", "node": "pattern_camera", "parameters": {"rate": 10.0}},
+        {"name": "short_camera", "node": "pattern_camera", "required": False,
+         "parameters": {"rate": 50.0, "count": 5}, "namespace": "/other"},
+    ])
+    launch = Launch(graph, ros_env, tmp_path / "run")
+    launch.wait_for(r"short_camera exited with code 0 \(not required")
+    assert launch.process.poll() is None
+    launch.process.send_signal(signal.SIGINT)
+    assert launch.process.wait(30) == 0
+
+
+def test_single_process_mode_runs_and_stops_cleanly(tmp_path, ros_env, ros_node, spin_until):
+    from sensor_msgs.msg import Image
+
+    frames: list[Image] = []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", frames.append, 10)
+    launch = Launch(demo_graph(tmp_path), ros_env, tmp_path / "run", "--single-process")
+    assert spin_until(ros_node, lambda: len(frames) >= 3, 30), launch.output()
+    launch.process.send_signal(signal.SIGINT)
+    assert launch.process.wait(30) == 0, launch.output()
+    (bag,) = (tmp_path / "run" / "bags").iterdir()
+    assert (bag / "metadata.yaml").exists()
+
+
+@pytest.mark.parametrize("graph_text, message", [
+    ("nodes: [ {name: a, node: recorder", "malformed YAML"),
+    ("nodes: 3", "expected a mapping with a non-empty 'nodes' list"),
+    ("nodes: [{name: cam, node: no_such_node}]", "unknown node 'no_such_node'"),
+    ("nodes: [{name: cam, node: pattern_camera, colour: red}]", "unknown key(s) colour"),
+    ("nodes: [{node: pattern_camera, params: missing.yaml}]", "missing.yaml not found"),
+    ("nodes: [{node: pattern_camera}, {node: pattern_camera}]", "duplicate node name(s) pattern_camera"),
+])
+def test_bad_graph_gives_one_line_error_and_exit_2(graph_text, message, tmp_path, ros_env):
+    graph = tmp_path / "graph.yaml"
+    graph.write_text(graph_text)
+    result = subprocess.run([sys.executable, "-m", "cassl.cli", "launch", str(graph)], env=ros_env,
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_unknown_topic_type_is_a_clear_error_with_exit_2(tmp_path, ros_env):
+    graph = write_graph(tmp_path, [{"name": "recorder", "node": "recorder", "parameters": {
+        "topics": ["/a"], "types": ["foo_msgs/msg/Nope"], "bag_dir": str(tmp_path / "bags")}}])
+    launch = Launch(graph, ros_env, tmp_path / "run")
+    assert launch.process.wait(30) == 2
+    assert "error: recorder: unknown message type 'foo_msgs/msg/Nope'" in launch.output()
+    assert "required node 'recorder' exited with code 2 (bad configuration)" in launch.output()
+    assert "Traceback" not in launch.output()
