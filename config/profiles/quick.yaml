@@ -1,0 +1,12 @@
+# The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU in about 20 minutes.
+name: quick
+seed: 0
+sensitivity: {sobol_n: 16, source: trials}     # 224 quasi-random trials
+curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
+training: {trunk: compact, input_size: 64, epochs: 8, batch_size: 64, lr: 1.0e-3, new_weight: 2.5}
+policy: {n_patches: 150}
+objects: {train: train}
+evaluation:
+  A: {split: A, trials_per_object: 2, placement: random}
+  B: {split: B, trials_per_object: 2, placement: random}
+trial: {timeout_s: 30, retries: 2}

@@ -1,0 +1,108 @@
+"""Experiment profiles (config/profiles/NAME.yaml): how many trials of each kind, and how to train.
+
+    name: quick
+    seed: 0
+    sensitivity: {sobol_n: 16, source: trials}      # 14 * sobol_n quasi-random trials; source trials|surrogate
+    curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
+    training: {trunk: compact, input_size: 64, epochs: 8, batch_size: 64, lr: 1.0e-4, new_weight: 2.5}
+    policy: {n_patches: 150}
+    objects: {train: train}                         # object split the robot learns on
+    evaluation:                                     # per test set: split, trials per object, placement
+      A: {split: A, trials_per_object: 2, placement: random}
+      C: {split: C, trials_per_object: 8, placement: canonical}
+    trial: {timeout_s: 30, retries: 2}
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from cassl.errors import ConfigError
+from cassl_learner.controls import NAMES
+from cassl_learner.network import NetworkConfig
+from cassl_learner.training import TrainConfig
+
+PROFILE_DIR = Path(__file__).resolve().parents[3] / "config" / "profiles"
+PLACEMENTS = ("random", "canonical")
+
+
+@dataclass(frozen=True)
+class EvalSet:
+    name: str
+    split: str
+    trials_per_object: int
+    placement: str
+
+
+@dataclass(frozen=True)
+class Profile:
+    name: str
+    seed: int
+    sobol_n: int
+    sensitivity_source: str
+    order: tuple[str, ...] | None  # None: from the sensitivity analysis (Eqn. 2)
+    stage_trials: int
+    epsilon_post: float
+    epsilon_pre: float
+    train: TrainConfig
+    n_patches: int
+    train_split: str
+    evaluation: tuple[EvalSet, ...]
+    trial_timeout_s: float
+    retries: int
+
+    @property
+    def sensitivity_trials(self) -> int:
+        return 14 * self.sobol_n
+
+
+def load_profile(name_or_path: str | Path) -> Profile:
+    """A profile by name (config/profiles/NAME.yaml) or path; ConfigError with a one-line reason if bad."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = PROFILE_DIR / f"{name_or_path}.yaml"
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError:
+        known = ", ".join(sorted(p.stem for p in PROFILE_DIR.glob("*.yaml")))
+        raise ConfigError(f"no profile {name_or_path} (known: {known})") from None
+    except yaml.YAMLError:
+        raise ConfigError(f"{path}: malformed YAML") from None
+    try:
+        return _profile(data)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def _profile(d: dict) -> Profile:
+    sens, cur, tr, trial = d["sensitivity"], d["curriculum"], d["training"], d["trial"]
+    order = None if cur.get("order", "auto") == "auto" else tuple(cur["order"])
+    if order is not None and sorted(order) != sorted(NAMES):
+        raise ValueError(f"curriculum.order must be 'auto' or name each of {', '.join(NAMES)} once")
+    if sens.get("source", "trials") not in ("trials", "surrogate"):
+        raise ValueError("sensitivity.source must be 'trials' or 'surrogate'")
+    evaluation = tuple(
+        EvalSet(name, str(e["split"]), int(e["trials_per_object"]), str(e.get("placement", "random")))
+        for name, e in d["evaluation"].items()
+    )
+    for e in evaluation:
+        if e.placement not in PLACEMENTS or e.trials_per_object < 1:
+            raise ValueError(f"evaluation.{e.name}: placement must be one of {PLACEMENTS}, trials_per_object >= 1")
+    profile = Profile(
+        name=str(d["name"]), seed=int(d["seed"]), sobol_n=int(sens["sobol_n"]),
+        sensitivity_source=str(sens.get("source", "trials")), order=order, stage_trials=int(cur["stage_trials"]),
+        epsilon_post=float(cur.get("epsilon_post", 0.15)), epsilon_pre=float(cur.get("epsilon_pre", 0.7)),
+        train=TrainConfig(
+            network=NetworkConfig(str(tr["trunk"]), int(tr["input_size"])), epochs=int(tr["epochs"]),
+            batch_size=int(tr.get("batch_size", 64)), lr=float(tr.get("lr", 1e-4)),
+            new_weight=float(tr.get("new_weight", 2.5)), seed=int(d["seed"]),
+        ),
+        n_patches=int(d["policy"]["n_patches"]), train_split=str(d["objects"]["train"]), evaluation=evaluation,
+        trial_timeout_s=float(trial["timeout_s"]), retries=int(trial["retries"]),
+    )
+    if profile.sobol_n < 2 or profile.stage_trials < 1 or profile.n_patches < 1 or profile.retries < 0:
+        raise ValueError("sobol_n >= 2, stage_trials >= 1, n_patches >= 1 and retries >= 0 are required")
+    return profile
