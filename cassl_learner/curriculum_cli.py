@@ -8,9 +8,6 @@ import argparse
 import json
 import sys
 
-from .curriculum import fixed_order, rank
-from .sensitivity import Indices
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add this command's arguments to a (sub)parser."""
@@ -20,6 +17,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Rank the controls (or check the fixed order) and print the steps."""
+    from .curriculum import fixed_order, rank  # here, not at import: the CLI starts without SALib
+    from .sensitivity import Indices
+
     try:
         with open(args.indices, encoding="utf-8") as f:
             indices = Indices.from_dict(json.load(f))

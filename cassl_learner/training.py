@@ -6,6 +6,7 @@ examples, 1 for older ones), take Adam steps on the Eqn. 3 loss, and score the v
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -74,11 +75,13 @@ def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device
 
 
 def train_stage(
-    data: TrialDataset, config: TrainConfig, model: PolicyNet | None = None, pretrained: bool = True
+    data: TrialDataset, config: TrainConfig, model: PolicyNet | None = None, pretrained: bool = True,
+    on_epoch: Callable[[dict], None] | None = None,
 ) -> tuple[PolicyNet, list[dict]]:
     """Train (or fine-tune `model`) on aggregated data whose newest stage is max(data.stages).
 
-    Returns the model and one dict per epoch (train loss; val loss and accuracy when there is a split)."""
+    Returns the model and one dict per epoch (train loss; val loss and accuracy when there is a split);
+    `on_epoch` gets each epoch's dict as soon as it is done (for progress output)."""
     if len(data) == 0:
         raise DatasetError("no training trials")
     if len(np.unique(data.success)) < 2:
@@ -113,4 +116,6 @@ def train_stage(
         if len(val):
             row.update({f"val_{k}": v for k, v in evaluate(model, val, device=config.device).items()})
         history.append(row)
+        if on_epoch is not None:
+            on_epoch(row)
     return model, history

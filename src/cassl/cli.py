@@ -14,6 +14,10 @@ COMMANDS = {
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
     "nodes": ("cassl.commands.nodes", "list the nodes the launcher can start"),
+    "curriculum": ("cassl.commands.curriculum", "rank the controls by Eqn. 2 from sensitivity indices (JSON)"),
+    "analyze": ("cassl.commands.analyze", "sensitivity indices and curriculum from the trial records in bags"),
+    "train": ("cassl.commands.train", "train a policy checkpoint on the trial records in bags"),
+    "replay": ("cassl.commands.replay", "publish a bag's camera topics back into the graph"),
 }
 
 

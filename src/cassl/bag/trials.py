@@ -1,0 +1,37 @@
+"""Trial records from bags, for the offline commands: a clear error for a missing, unclosed or bad bag."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from cassl.bag.recover import needs_recovery
+from cassl.errors import ConfigError
+
+if TYPE_CHECKING:  # the learner (torch) is imported when the records are read, not at import
+    from cassl_learner.datasets import TrialRecord
+
+
+def check_bags(bags: list[Path]) -> None:
+    """ConfigError for a bag that does not exist or was never closed (it needs `cassl bag recover`)."""
+    for bag in bags:
+        if needs_recovery(bag):
+            raise ConfigError(f"{bag} was not closed (its recorder was killed): run `cassl bag recover {bag}` "
+                              "and use the recovered bag")
+        if not bag.exists():
+            raise ConfigError(f"{bag}: no such bag")
+
+
+def load_trials(bags: list[Path]) -> list[TrialRecord]:
+    """The trial records of the bags, deduplicated; ConfigError with a one-line reason for a bad bag."""
+    from rosbags.highlevel import AnyReaderError
+
+    from cassl_learner.datasets import DatasetError, load_bags
+
+    check_bags(bags)
+    try:
+        return load_bags(bags)
+    except (AnyReaderError, OSError) as e:
+        raise ConfigError(f"cannot read {', '.join(map(str, bags))}: {e}") from None
+    except DatasetError as e:
+        raise ConfigError(str(e)) from None

@@ -1,0 +1,95 @@
+"""Train a policy checkpoint on the trial records in bags: `cassl train BAGS... --out model.pt`.
+
+Trains on every executed trial of /cassl/trials except evaluation trials (phase PHASE_EVALUATION), of
+stages 0..K (--stage K; default: the highest stage in the bags), with the newest stage's trials drawn
+2.5x as often as older ones (paper section IV). --init fine-tunes a previous checkpoint (its network is
+kept); otherwise a new network (--trunk, --input-size) starts from scratch. Validation is split by
+object. Prints the data, every epoch's losses and the validation accuracy, and writes the checkpoint
+(config, data digest, stage and curriculum order: --order, else the --init checkpoint's).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from cassl.bag.trials import load_trials
+from cassl.errors import ConfigError
+
+PHASE_EVALUATION = 3  # GraspTrial.PHASE_EVALUATION
+TRUNKS = ("compact", "alexnet", "efficientnet_lite0")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bags", type=Path, nargs="+", help="rosbag2 bags holding /cassl/trials")
+    parser.add_argument("--out", type=Path, required=True, help="checkpoint to write")
+    parser.add_argument("--trunk", choices=TRUNKS, help="network trunk of a new model (default compact)")
+    parser.add_argument("--input-size", type=int, help="patch size in px (default: the trunk's)")
+    parser.add_argument("--epochs", type=int, default=15, help="epochs (paper: 15-20)")
+    parser.add_argument("--stage", type=int, help="stage K: train on stages 0..K, K newest (default: highest)")
+    parser.add_argument("--init", type=Path, help="checkpoint to fine-tune (the previous stage's model)")
+    parser.add_argument("--order", help="curriculum order to record, comma-separated control names")
+    parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate")
+    parser.add_argument("--batch-size", type=int, default=64)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--device", default="cpu", help="torch device")
+
+
+def run(args: argparse.Namespace) -> int:
+    from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_checkpoint
+    from cassl_learner.curriculum import fixed_order
+    from cassl_learner.datasets import DatasetError, build_dataset
+    from cassl_learner.network import DEFAULT_INPUT, NetworkConfig
+    from cassl_learner.training import TrainConfig, train_stage
+
+    if args.epochs < 1 or args.batch_size < 2 or not args.lr > 0:
+        raise ConfigError("--epochs must be at least 1, --batch-size at least 2 and --lr positive")
+    model, order = None, ()
+    try:
+        if args.init:
+            previous = load_checkpoint(args.init, device=args.device)
+            network, model, order = previous.train.network, previous.model, previous.curriculum
+            if (args.trunk or network.trunk) != network.trunk or (args.input_size or network.input_size) \
+                    != network.input_size:
+                raise ConfigError(f"--init {args.init} is a {network.trunk} network at {network.input_size} px; "
+                                  "leave out --trunk and --input-size or give the same")
+        else:
+            trunk = args.trunk or "compact"
+            network = NetworkConfig(trunk, args.input_size or DEFAULT_INPUT[trunk])
+        if args.order:
+            order = fixed_order(args.order.split(",")).order
+    except ValueError as e:  # CheckpointError, a bad network or order
+        raise ConfigError(str(e)) from None
+
+    records = [r for r in load_trials(args.bags) if r.phase != PHASE_EVALUATION]
+    if not records:
+        raise ConfigError("no training trials (only evaluation trials, or none) in the bags")
+    stage = max(r.stage for r in records) if args.stage is None else args.stage
+    records = [r for r in records if r.stage <= stage]
+    config = TrainConfig(network, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed,
+                         device=args.device)
+    try:
+        data = build_dataset(records, network.input_size)
+        print(f"training stage {stage} on {len(data)} executed trials of {len(set(data.objects))} objects "
+              f"(success rate {data.success.mean():.1%}, {int((data.stages == data.stages.max()).sum())} of the "
+              f"newest stage {data.stages.max()}): {network.trunk} {network.input_size} px, {args.epochs} epochs"
+              + (f", fine-tuning {args.init}" if args.init else ""), flush=True)
+        model, history = train_stage(data, config, model=model, on_epoch=lambda row: print_epoch(row, args.epochs))
+    except DatasetError as e:
+        raise ConfigError(str(e)) from None
+    if "val_accuracy" not in history[-1]:
+        print("no validation split: the trials are of one object")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        save_checkpoint(args.out, model, config, data.digest(), stage, order)
+    except (OSError, CheckpointError) as e:
+        raise ConfigError(f"cannot write {args.out}: {e}") from None
+    print(f"wrote {args.out} (stage {stage}" + (f", curriculum [{', '.join(order)}])" if order else ")"))
+    return 0
+
+
+def print_epoch(row: dict, epochs: int) -> None:
+    line = f"epoch {row['epoch'] + 1}/{epochs}: train loss {row['train_loss']:.4f}"
+    if "val_loss" in row:
+        line += f", val loss {row['val_loss']:.4f}, val accuracy {row['val_accuracy']:.3f}"
+    print(line, flush=True)

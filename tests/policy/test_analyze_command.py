@@ -1,0 +1,135 @@
+"""`cassl analyze` and `cassl curriculum` on bags of synthetic trials: the same numbers as the learner's API."""
+import json
+import math
+
+import numpy as np
+import pytest
+from policy_helpers import trial_message, write_trials
+
+from cassl.bag.recover import recover_bag
+from cassl.cli import main
+from cassl_learner.curriculum import rank
+from cassl_learner.design import sobol_design
+from cassl_learner.sensitivity import analyze
+
+N = 16  # base samples: 224 design rows
+UNREACHABLE = {3, 40}  # design rows whose trial was not executed: base samples 0 and 2 drop
+OUTCOME_UNREACHABLE = 4
+
+
+def success_probability(values: np.ndarray) -> float:
+    """Synthetic grasps: height drives success most, theta some, the rest not at all."""
+    return 0.05 + 0.55 * (values[3] > 0.5) + 0.3 * (abs(values[0]) < math.pi / 2)
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory):
+    """Two overlapping bags of a sensitivity batch (plus curriculum and evaluation trials) and its outcomes."""
+    folder = tmp_path_factory.mktemp("analyze")
+    design = sobol_design(N, seed=1)
+    rng = np.random.default_rng(7)
+    trials, outcomes = [], np.full(len(design), np.nan)
+    for row, values in enumerate(design.values):
+        success = bool(rng.random() < success_probability(values))
+        outcome = OUTCOME_UNREACHABLE if row in UNREACHABLE else None
+        success = success and outcome is None
+        trials.append(trial_message("s1", row, values, success, outcome, design_row=row))
+        if outcome is None:
+            outcomes[row] = float(success)
+    later = [trial_message("s1", 1000 + i, design.values[i], i % 2 == 0, phase=1, stage=1) for i in range(20)]
+    later.append(trial_message("s1", 2000, design.values[0], True, phase=3))
+    write_trials(folder / "a", trials[:150])
+    write_trials(folder / "b", trials[100:] + later)
+    return folder, design, outcomes
+
+
+def test_analyze_equals_the_learner_on_the_same_data(batch, tmp_path, capsys):
+    folder, design, outcomes = batch
+    out = tmp_path / "indices.json"
+    assert main(["analyze", str(folder / "a"), str(folder / "b"), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    expected = analyze(design, outcomes, seed=0)
+    report = json.loads(out.read_text())
+    assert report["source"] == "trials" and report["design_n"] == N and report["trials"] == len(design)
+    assert report["executed"] == len(design) - len(UNREACHABLE) and expected.dropped == (0, 2)
+    assert {k: report[k] for k in expected.to_dict()} == expected.to_dict()
+    curriculum = rank(expected)
+    assert report["curriculum"]["order"] == list(curriculum.order)
+    assert [s["E"] for s in report["curriculum"]["steps"]] == [s.energy for s in curriculum.steps]
+    assert curriculum.describe() in printed
+    assert f"{'height':10s} {expected.s1[3]:7.3f} ± {expected.s1_conf[3]:5.3f}" in printed
+    assert "dropped [0, 2]" in printed
+
+    assert main(["curriculum", "--indices", str(out)]) == 0
+    assert curriculum.describe() in capsys.readouterr().out
+
+
+def test_surrogate_option_ranks_by_the_surrogate(batch, tmp_path, capsys):
+    folder, design, outcomes = batch
+    out = tmp_path / "surrogate.json"
+    assert main(["analyze", str(folder / "a"), str(folder / "b"), "--surrogate", "--surrogate-n", "64",
+                 "--out", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert report["source"] == "surrogate" and len(report["comparison"]) == 6
+    assert report["trial_indices"] == analyze(design, outcomes, seed=0).to_dict()
+    assert report["ST"]["height"] > max(report["ST"][c] for c in ("alpha", "beta", "mode", "force"))
+    assert "surrogate" in capsys.readouterr().out
+
+
+@pytest.mark.filterwarnings("ignore:The balance properties of Sobol' points")
+def test_design_size_and_bootstrap_seed_options(batch, tmp_path):
+    folder, design, outcomes = batch
+    out = tmp_path / "bigger.json"
+    assert main(["analyze", str(folder / "a"), str(folder / "b"), "--design-n", "17", "--seed", "3",
+                 "--out", str(out)]) == 0
+    bigger = sobol_design(17, seed=1)  # one more base sample, never run: its rows are NaN and it drops
+    y = np.concatenate([outcomes, np.full(len(bigger) - len(design), np.nan)])
+    expected = analyze(bigger, y, seed=3)
+    assert expected.dropped == (0, 2, 16)
+    assert {k: v for k, v in json.loads(out.read_text()).items() if k in expected.to_dict()} == expected.to_dict()
+
+
+def bad_bags(tmp_path):
+    """(bag, expected message) for inputs that analyze must refuse."""
+    unclosed = tmp_path / "unclosed"
+    write_trials(unclosed, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], i % 2 == 0, design_row=i)
+                            for i in range(28)], close=False)
+    corrupt = tmp_path / "corrupt"
+    write_trials(corrupt, [trial_message("s", 0, [0, 0, 0, 0.5, 1, 30], True, design_row=0)])
+    next(corrupt.glob("*.mcap")).write_bytes(b"\x00 not an mcap file")
+    later = tmp_path / "later"
+    write_trials(later, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], i % 2 == 0, phase=1, stage=1)
+                         for i in range(5)])
+    lucky = tmp_path / "lucky"
+    write_trials(lucky, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], True, design_row=i) for i in range(28)])
+    return [
+        (tmp_path / "missing", "no such bag"),
+        (unclosed, f"{unclosed} was not closed (its recorder was killed): run `cassl bag recover {unclosed}`"),
+        (corrupt, f"cannot read {corrupt}"),
+        (later, "no sensitivity trials (phase PHASE_SENSITIVITY with a design row) in the bags"),
+        (lucky, "all 28 executed trials succeeded: the outcomes have no variance"),
+    ]
+
+
+def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys):
+    for bag, message in bad_bags(tmp_path):
+        assert main(["analyze", str(bag)]) == 2, bag
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and message in err and err.count("\n") == 1, err
+
+
+def test_a_recovered_bag_analyses(tmp_path, capsys):
+    unclosed = bad_bags(tmp_path)[1][0]
+    recovered, counts = recover_bag(unclosed)
+    assert counts == {"/cassl/trials": 28}
+    assert main(["analyze", str(recovered)]) == 0
+    assert "28 sensitivity trials of session 's'" in capsys.readouterr().out
+
+
+def test_several_sessions_need_a_choice(batch, tmp_path, capsys):
+    folder, _, _ = batch
+    other = tmp_path / "other"
+    write_trials(other, [trial_message("s2", i, [0, 0, 0, 0.5, 1, 30], i % 2 == 0, design_row=i) for i in range(28)])
+    assert main(["analyze", str(folder / "a"), str(other)]) == 2
+    assert "sessions s1, s2: choose one with --session" in capsys.readouterr().err
+    assert main(["analyze", str(folder / "a"), str(folder / "b"), str(other), "--session", "s1"]) == 0
