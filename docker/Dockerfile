@@ -1,0 +1,21 @@
+# The CASSL graph in a container: `docker/build.sh`, then
+#   docker run --rm --shm-size=1g -v "$PWD:/work" cassl demo      (or run, launch GRAPH, analyze BAGS, ...)
+# Fast DDS moves images through shared memory: the default 64 MB /dev/shm is too small for a whole graph.
+# BASE is any Debian 12 image with Python 3.11 (the ROS 2 Jazzy wheels are built for it).
+ARG BASE=debian:bookworm-slim
+FROM ${BASE}
+
+RUN apt-get update \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+      python3 python3-venv python3-dev cmake ninja-build g++ libegl1 libegl-mesa0 libgl1-mesa-dri ca-certificates \
+ && rm -rf /var/lib/apt/lists/*
+
+WORKDIR /opt/cassl
+COPY . /opt/cassl
+# docker/wheels/ may hold wheels to prefer over the index (build.sh puts the CPU torch wheel there when it has one).
+RUN PIP_FIND_LINKS=/opt/cassl/docker/wheels scripts/setup.sh && rm -rf build /root/.cache
+
+ENV ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+WORKDIR /work
+ENTRYPOINT ["/opt/cassl/scripts/cassl"]
+CMD ["--help"]
