@@ -1,4 +1,5 @@
-"""numpy <-> sensor_msgs/Image for the encodings the graph uses (no cv_bridge: its PyPI port breaks on numpy 2)."""
+"""numpy <-> sensor_msgs/Image for the encodings the graph uses (no cv_bridge: its PyPI port breaks on numpy 2),
+and CameraInfo from intrinsics."""
 
 from __future__ import annotations
 
@@ -56,6 +57,21 @@ def from_image_msg(msg, expected_encoding: str | None = None) -> np.ndarray:
     rows = buf.reshape(msg.height, msg.step)[:, :row]
     pixels = np.ascontiguousarray(rows).view(dtype).reshape(msg.height, msg.width, channels)
     return pixels[:, :, 0] if channels == 1 else pixels
+
+
+def camera_info_msg(k: np.ndarray, width: int, height: int, frame_id: str, stamp=None):
+    """sensor_msgs/CameraInfo of an undistorted pinhole camera with intrinsics K (3x3)."""
+    from sensor_msgs.msg import CameraInfo
+
+    info = CameraInfo(width=int(width), height=int(height), distortion_model="plumb_bob")
+    if stamp is not None:
+        info.header.stamp = stamp
+    info.header.frame_id = frame_id
+    info.d = [0.0] * 5
+    info.k = [float(v) for v in np.asarray(k).flatten()]
+    info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    info.p = [info.k[0], 0.0, info.k[2], 0.0, 0.0, info.k[4], info.k[5], 0.0, 0.0, 0.0, 1.0, 0.0]
+    return info
 
 
 def _encoding(encoding: str) -> tuple[np.dtype, int]:

@@ -14,7 +14,7 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from cassl.demo.pattern import camera_matrix, pattern_frame
 from cassl.errors import ConfigError, NodeFinished
-from cassl.image_conversion import to_image_msg
+from cassl.image_conversion import camera_info_msg, to_image_msg
 
 
 class PatternCamera(Node):
@@ -53,17 +53,6 @@ class PatternCamera(Node):
         rgb, depth = pattern_frame(self.index, self.width, self.height)
         self.rgb_pub.publish(to_image_msg(rgb, "rgb8", self.frame_id, stamp))
         self.depth_pub.publish(to_image_msg(depth, "32FC1", self.frame_id, stamp))
-        self.info_pub.publish(self.camera_info(stamp))
+        self.info_pub.publish(camera_info_msg(camera_matrix(self.width, self.height), self.width, self.height,
+                                              self.frame_id, stamp))
         self.index += 1
-
-    def camera_info(self, stamp: Time) -> CameraInfo:
-        """CameraInfo for an undistorted pinhole camera of this size."""
-        k = camera_matrix(self.width, self.height)
-        info = CameraInfo(width=self.width, height=self.height, distortion_model="plumb_bob")
-        info.header.stamp = stamp
-        info.header.frame_id = self.frame_id
-        info.d = [0.0] * 5
-        info.k = k.flatten().tolist()
-        info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-        info.p = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]
-        return info

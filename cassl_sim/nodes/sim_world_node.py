@@ -1,0 +1,412 @@
+"""`sim_world`: the PyBullet world as Fetch-like ROS 2 drivers (camera, joint states, arm, gripper, scene, clock).
+
+One simulation thread builds the world (and its EGL context), renders, and advances the physics one 240 Hz
+step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can). Every stamp is sim
+time, published on /clock. Action and service callbacks only set commands and wait on sim time; every
+PyBullet call runs under one lock.
+Topics, actions and units: see docs/sim.md.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Pose
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+from cassl.errors import ConfigError
+from cassl.image_conversion import camera_info_msg, to_image_msg
+from cassl_msgs.action import ExecuteTrajectory, GripperCommand
+from cassl_msgs.srv import SceneCommand
+from cassl_sim import objects
+from cassl_sim import robot_description as rd
+from cassl_sim.gripper import CLOSE_RATE, validate_command
+from cassl_sim.world import JointPath, SimWorld
+
+GRIPPER_TIMEOUT = 2.5  # s (sim) for a close or open to finish
+SQUEEZE_TIME = 0.15  # s after the fingers stall
+SETTLE_TIME = 0.5  # s the arm may take to reach a trajectory's last point
+TRACKING_TOLERANCE = 0.05  # rad
+VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit
+
+
+def _stamp(t: float) -> Time:
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
+
+
+def validate_trajectory(names, points) -> tuple[str, tuple[list[float], list[list[float]]] | None]:
+    """Check a JointTrajectory's content; return (error message or '', (times, positions in ARM_JOINTS order))."""
+    names = list(names)
+    if sorted(names) != sorted(rd.ARM_JOINTS):
+        return f"joint_names must be the 7 arm joints {list(rd.ARM_JOINTS)}, got {names}", None
+    order = [names.index(j) for j in rd.ARM_JOINTS]
+    if not points:
+        return "trajectory has no points", None
+    times, positions = [], []
+    for k, point in enumerate(points):
+        t = point.time_from_start.sec + point.time_from_start.nanosec * 1e-9
+        q = list(point.positions)
+        if len(q) != 7:
+            return f"point {k} has {len(q)} positions, expected 7", None
+        q = [q[i] for i in order]
+        if not all(math.isfinite(v) for v in q):
+            return f"point {k} has a non-finite position", None
+        for j, v in enumerate(q):
+            if not rd.ARM_LOWER[j] - 1e-9 <= v <= rd.ARM_UPPER[j] + 1e-9:
+                return (f"point {k}: {rd.ARM_JOINTS[j]} = {v:.4f} rad beyond its limits "
+                        f"[{rd.ARM_LOWER[j]:.4f}, {rd.ARM_UPPER[j]:.4f}]"), None
+        if times and t <= times[-1]:
+            return f"point {k}: time_from_start {t:.4f} s does not increase (previous {times[-1]:.4f} s)", None
+        times.append(t)
+        positions.append(q)
+    return "", (times, positions)
+
+
+class SimWorldNode(Node):
+    """The simulated Fetch: head camera, /joint_states, arm and gripper actions, /sim/scene and /clock."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("sim_world", **kwargs)
+        p = self.declare_parameter
+        self.seed = int(p("seed", 0).value)
+        self.real_time_factor = float(p("real_time_factor", 1.0).value)
+        self.camera_rate = float(p("camera_rate", 15.0).value)
+        self.joint_state_rate = float(p("joint_state_rate", 50.0).value)
+        self.clock_rate = float(p("clock_rate", 100.0).value)
+        self.depth_noise = bool(p("depth_noise", True).value)
+        use_egl = bool(p("use_egl", True).value)
+        initial = [str(v) for v in p("initial_objects", [""]).value if v]
+        if self.real_time_factor < 0 or not 0 < self.camera_rate <= 60 or self.joint_state_rate <= 0 \
+                or self.clock_rate <= 0:
+            raise ConfigError("real_time_factor >= 0, camera_rate in (0, 60], joint_state_rate and clock_rate > 0")
+        self.lock = threading.Lock()
+        self.sim_calls: queue.SimpleQueue = queue.SimpleQueue()  # work that must run on the simulation thread
+        self.busy_arm = False
+        self.busy_gripper = False
+        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
+        self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
+        self.info_pub = self.create_publisher(CameraInfo, "head_camera/rgb/camera_info", qos)
+        self.joint_pub = self.create_publisher(JointState, "joint_states", 10)
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        group = ReentrantCallbackGroup()
+        self.arm_server = ActionServer(self, ExecuteTrajectory, "arm_controller/follow_joint_trajectory",
+                                       self._execute_trajectory, goal_callback=self._arm_goal,
+                                       cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+        self.gripper_server = ActionServer(self, GripperCommand, "gripper_controller/command", self._execute_gripper,
+                                           goal_callback=self._gripper_goal, callback_group=group)
+        self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
+        for object_id in initial:
+            objects.get(object_id)  # unknown ids fail here, before the world starts
+        self.running = True
+        ready = threading.Event()
+        self.thread = threading.Thread(target=self._loop, args=(use_egl, initial, ready), name="sim_world",
+                                       daemon=True)
+        self.thread.start()
+        ready.wait()
+        self.get_logger().info(f"sim_world up (seed {self.seed}, EGL {self.world.egl}, "
+                               f"real_time_factor {self.real_time_factor})")
+
+    # ---- simulation loop ----------------------------------------------------------------------------------
+    def _loop(self, use_egl: bool, initial: list[str], ready: threading.Event) -> None:
+        # The world is built here: an EGL context belongs to the thread that made it, and this one renders.
+        with self.lock:
+            self.world = SimWorld(self.seed, use_egl=use_egl)
+            for object_id in initial:
+                self.world.place(objects.get(object_id))
+        ready.set()
+        next_camera = next_joints = next_clock = 0.0
+        wall0, sim0 = time.monotonic(), self.world.time
+        while self.running and self.context.ok():
+            self._run_sim_calls()
+            try:
+                now = self._tick(next_clock, next_joints, next_camera)
+            except RCLError:  # the context went down under us (shutdown): stop quietly
+                break
+            if now >= next_clock:
+                next_clock = now + 1.0 / self.clock_rate
+            if now >= next_joints:
+                next_joints = now + 1.0 / self.joint_state_rate
+            if now >= next_camera:
+                next_camera = now + 1.0 / self.camera_rate
+            if self.real_time_factor > 0:
+                ahead = (now - sim0) / self.real_time_factor - (time.monotonic() - wall0)
+                if ahead > 0:
+                    time.sleep(ahead)
+                elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
+                    wall0, sim0 = time.monotonic(), now
+
+    def _run_sim_calls(self) -> None:
+        """Run the queued calls (scene changes): bodies created off this thread never reach the EGL renderer."""
+        while not self.sim_calls.empty():
+            call, done, outcome = self.sim_calls.get()
+            try:
+                with self.lock:
+                    outcome.append(call())
+            except Exception as exc:  # handed back to the waiting service callback
+                outcome.append(exc)
+            done.set()
+
+    def _on_sim_thread(self, call):
+        """Run `call` on the simulation thread, under the lock; return its result or raise its exception."""
+        done, outcome = threading.Event(), []
+        self.sim_calls.put((call, done, outcome))
+        while not done.wait(0.1):
+            if not self.running:
+                raise RuntimeError("the simulation stopped")
+        if isinstance(outcome[0], Exception):
+            raise outcome[0]
+        return outcome[0]
+
+    def _tick(self, next_clock: float, next_joints: float, next_camera: float) -> float:
+        """One physics step and whatever is due; returns the sim time before the step."""
+        frame = None
+        with self.lock:
+            now = self.world.time
+            self.world.step()
+            if now >= next_clock:
+                self.clock_pub.publish(Clock(clock=_stamp(now)))
+            if now >= next_joints:
+                self._publish_joints(now)
+            if now >= next_camera:
+                frame = self.world.render(noise=self.depth_noise)
+        if frame is not None:
+            self._publish_frame(frame, now)
+        return now
+
+    def _publish_joints(self, now: float) -> None:
+        names, pos, vel, eff = self.world.joint_states()
+        msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
+        msg.header.stamp = _stamp(now)
+        self.joint_pub.publish(msg)
+
+    def _publish_frame(self, frame, now: float) -> None:
+        stamp = _stamp(now)
+        self.rgb_pub.publish(to_image_msg(frame.rgb, "rgb8", rd.CAMERA_FRAME, stamp))
+        self.depth_pub.publish(to_image_msg(frame.depth, "32FC1", rd.CAMERA_FRAME, stamp))
+        intr = self.world.intrinsics
+        self.info_pub.publish(camera_info_msg(intr.k(), intr.width, intr.height, rd.CAMERA_FRAME, stamp))
+
+    def _wait_sim(self, until) -> None:
+        """Block (wall clock) until `until()` holds; `until` runs under the lock."""
+        while self.running:
+            with self.lock:
+                if until():
+                    return
+            time.sleep(0.002)
+
+    # ---- arm ----------------------------------------------------------------------------------------------
+    def _arm_goal(self, _goal) -> GoalResponse:
+        return GoalResponse.REJECT if self.busy_arm else GoalResponse.ACCEPT
+
+    def _execute_trajectory(self, handle):
+        goal = handle.request
+        result = ExecuteTrajectory.Result()
+        error, spec = validate_trajectory(goal.trajectory.joint_names, goal.trajectory.points)
+        if error:
+            result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
+            result.final_state = self._joint_state_msg()
+            handle.abort()
+            return result
+        self.busy_arm = True
+        try:
+            with self.lock:
+                times, positions = spec
+                if times[0] > 0:
+                    times, positions = [0.0] + times, [self.world.arm_positions()] + positions
+                path = JointPath(times, positions)
+                error = self._speed_error(path)
+                if not error:
+                    self.world.start_path(path)
+                    start = self.world.time
+            if error:
+                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
+                handle.abort()
+                return result
+            contact, status = False, ""
+            hand = self.world.hand_links
+            feedback = ExecuteTrajectory.Feedback()
+            while self.running:
+                with self.lock:
+                    touches = self.world.touching_contacts()
+                    done = self.world.path_done()
+                    progress = min(1.0, (self.world.time - start) / max(path.duration, 1e-9))
+                    if any(link not in hand for link, _ in touches):
+                        status = "arm hit something"
+                    elif touches:
+                        contact = True
+                        if goal.stop_on_contact:
+                            status = "stopped on contact"
+                    if handle.is_cancel_requested:
+                        status = "canceled"
+                    if status:
+                        self.world.stop_path()
+                        break
+                    if done:
+                        break
+                feedback.progress = progress
+                handle.publish_feedback(feedback)
+                time.sleep(0.01)
+            if not status:
+                t_end = self.world.time + SETTLE_TIME
+                target = np.array(positions[-1])
+                self._wait_sim(lambda: self.world.time >= t_end or
+                               np.max(np.abs(np.array(self.world.arm_positions()) - target)) < TRACKING_TOLERANCE / 5)
+                with self.lock:
+                    err = float(np.max(np.abs(np.array(self.world.arm_positions()) - target)))
+                if err > TRACKING_TOLERANCE:
+                    status = f"final position off by {err:.3f} rad"
+            result.contact = contact
+            result.final_state = self._joint_state_msg()
+            if status == "canceled":
+                result.message = "canceled"
+                handle.canceled()
+            elif status == "arm hit something":
+                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_COLLISION, status
+                handle.abort()
+            elif status.startswith("final position"):
+                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_TRACKING, status
+                handle.abort()
+            else:
+                result.message = status or "done"
+                handle.succeed()
+            return result
+        finally:
+            self.busy_arm = False
+
+    def _speed_error(self, path: JointPath) -> str:
+        for k in range(len(path.times) - 1):
+            rate = np.abs(np.diff(path.positions[k:k + 2], axis=0)[0]) / (path.times[k + 1] - path.times[k])
+            over = rate > np.asarray(rd.ARM_VELOCITY) * VELOCITY_MARGIN
+            if over.any():
+                j = int(np.argmax(over))
+                return (f"segment {k} needs {rate[j]:.3f} rad/s on {rd.ARM_JOINTS[j]}, limit {rd.ARM_VELOCITY[j]} "
+                        "rad/s (timestamps too close)")
+        return ""
+
+    def _joint_state_msg(self) -> JointState:
+        with self.lock:
+            names, pos, vel, eff = self.world.joint_states()
+            now = self.world.time
+        msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
+        msg.header.stamp = _stamp(now)
+        return msg
+
+    # ---- gripper ------------------------------------------------------------------------------------------
+    def _gripper_goal(self, _goal) -> GoalResponse:
+        return GoalResponse.REJECT if self.busy_gripper else GoalResponse.ACCEPT
+
+    def _execute_gripper(self, handle):
+        goal = handle.request
+        result = GripperCommand.Result()
+        if goal.command == GripperCommand.Goal.CLOSE:
+            error = validate_command(goal.mode, goal.force)
+        elif goal.command == GripperCommand.Goal.OPEN:
+            error = validate_command(goal.mode, 15.0)
+        else:
+            error = f"unknown command {goal.command} (0 open, 1 close)"
+        if error:
+            result.error_code, result.message = GripperCommand.Goal.ERROR_INVALID_COMMAND, error
+            handle.abort()
+            return result
+        self.busy_gripper = True
+        try:
+            with self.lock:
+                start = self.world.time
+                if goal.command == GripperCommand.Goal.CLOSE:
+                    self.world.gripper.close(goal.force, goal.mode)
+                else:
+                    self.world.gripper.open(goal.mode)
+            closing = goal.command == GripperCommand.Goal.CLOSE
+            open_time = (rd.PROXIMAL_RANGE[1] - rd.PROXIMAL_RANGE[0]) / CLOSE_RATE
+            feedback = GripperCommand.Feedback()
+            while self.running:
+                with self.lock:
+                    elapsed = self.world.time - start
+                    finished = elapsed > GRIPPER_TIMEOUT or (
+                        (elapsed > 0.1 and self.world.gripper.stalled()) if closing else elapsed > min(open_time, 1.0))
+                    feedback.finger_positions = self.world.gripper.positions()
+                    feedback.contact = bool(self.world.gripper.touching())
+                handle.publish_feedback(feedback)
+                if finished:
+                    break
+                time.sleep(0.01)
+            if closing:
+                t_end = self.world.time + SQUEEZE_TIME
+                self._wait_sim(lambda: self.world.time >= t_end)
+            with self.lock:
+                result.finger_positions = self.world.gripper.positions()
+                result.contact = bool(self.world.gripper.touching())
+                result.held = closing and self.world.held_object() is not None
+            result.message = "closed" if closing else "opened"
+            handle.succeed()
+            return result
+        finally:
+            self.busy_gripper = False
+
+    # ---- scene --------------------------------------------------------------------------------------------
+    def _scene(self, request, response):
+        def change() -> None:  # on the simulation thread, under the lock
+            if request.command == SceneCommand.Request.PLACE:
+                self._place(request, response)
+            elif request.command == SceneCommand.Request.CLEAR:
+                self.world.clear_objects()
+            elif request.command == SceneCommand.Request.RESET:
+                self.world.clear_objects()
+                self.world.stop_path()
+                self.world.reset_robot()
+            else:
+                raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
+            for key, placed in self.world.objects.items():
+                pos, orn = self.world.object_pose(placed)
+                pose = Pose()
+                pose.position.x, pose.position.y, pose.position.z = pos
+                pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = orn
+                response.object_ids.append(key)
+                response.poses.append(pose)
+
+        try:
+            self._on_sim_thread(change)
+            response.success, response.message = True, "ok"
+        except (KeyError, ValueError) as exc:
+            response.success, response.message = False, str(exc).strip("'\"")
+            response.object_ids, response.poses = [], []
+        return response
+
+    def _place(self, request, response) -> None:
+        specs = [objects.get(object_id) for object_id in request.object_ids]
+        if request.poses and len(request.poses) != len(specs):
+            raise ValueError(f"{len(request.poses)} poses for {len(specs)} objects")
+        for pose in request.poses:
+            values = [pose.position.x, pose.position.y, pose.orientation.x, pose.orientation.y, pose.orientation.z,
+                      pose.orientation.w]
+            if not all(math.isfinite(v) for v in values) or abs(np.linalg.norm(values[2:]) - 1) > 1e-3:
+                raise ValueError("poses need finite positions and unit quaternions")
+        self.world.rng = np.random.default_rng(request.seed)
+        for k, spec in enumerate(specs):
+            if request.poses:
+                pose = request.poses[k]
+                o = pose.orientation
+                self.world.place(spec, pose.position.x, pose.position.y, orientation=(o.x, o.y, o.z, o.w))
+            else:
+                self.world.place(spec)
+
+    def destroy_node(self) -> None:
+        self.running = False
+        if self.thread.is_alive():
+            self.thread.join(timeout=5)
+        with self.lock:
+            self.world.close()
+        super().destroy_node()

@@ -1,0 +1,11 @@
+# sim_world node (cassl_sim.nodes.sim_world_node): python -m cassl.run_node sim_world --ros-args --params-file config/sim.yaml
+/**:
+  ros__parameters:
+    seed: 0                  # seeds placement draws and depth noise (SceneCommand PLACE re-seeds placement)
+    real_time_factor: 1.0    # sim seconds per wall second; 0 = as fast as the machine can
+    camera_rate: 15.0        # Hz of sim time, RGB + depth + camera_info
+    joint_state_rate: 50.0   # Hz of sim time
+    clock_rate: 100.0        # Hz of sim time, /clock
+    depth_noise: true        # range-growing depth noise (camera.py)
+    use_egl: true            # EGL renderer when the plugin loads, else the tiny renderer
+    initial_objects: [""]    # library ids placed at start ("" = none)

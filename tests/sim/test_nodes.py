@@ -1,0 +1,188 @@
+"""sim_world node over DDS, in its own process: camera topics, actions, scene service, bad commands."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from builtin_interfaces.msg import Duration  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
+from sensor_msgs.msg import CameraInfo, Image, JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
+from cassl_msgs.srv import SceneCommand  # noqa: E402
+from cassl_sim import robot_description as rd  # noqa: E402
+
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim.yaml"
+
+
+def start_sim(start_node, **params) -> subprocess.Popen:
+    return start_node("sim_world", CONFIG, parameters=params)
+
+
+def _t(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def test_camera_topics_rate_encoding_frames(start_node, ros_node, spin_until):
+    proc = start_sim(start_node, camera_rate=10.0, real_time_factor=1.0)
+    rgb, depth, info, joints = [], [], [], []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", rgb.append, 10)
+    ros_node.create_subscription(Image, "/head_camera/depth_registered/image_raw", depth.append, 10)
+    ros_node.create_subscription(CameraInfo, "/head_camera/rgb/camera_info", info.append, 10)
+    ros_node.create_subscription(JointState, "/joint_states", joints.append, 10)
+    assert spin_until(ros_node, lambda: len(rgb) >= 12 and len(depth) >= 12 and len(info) >= 12, 40.0), \
+        (len(rgb), len(depth), len(info), proc.poll())
+    periods = [_t(b.header.stamp) - _t(a.header.stamp) for a, b in zip(rgb[1:], rgb[2:])]
+    assert all(abs(p - 0.1) < 0.01 for p in periods), periods  # 10 Hz of sim time
+    assert {m.encoding for m in rgb} == {"rgb8"} and {m.encoding for m in depth} == {"32FC1"}
+    for m in rgb[:1] + depth[:1] + info[:1]:
+        assert m.header.frame_id == rd.CAMERA_FRAME
+        assert (m.width, m.height) == (640, 480)
+    assert depth[0].step == 640 * 4 and rgb[0].step == 640 * 3
+    assert info[0].k[0] == pytest.approx(570.3422) and info[0].k[2] == pytest.approx(319.5)
+    assert joints and list(joints[-1].name[:7]) == list(rd.ARM_JOINTS)
+
+
+def _call_action(node, spin_until, client, goal, timeout=30.0):
+    future = client.send_goal_async(goal)
+    assert spin_until(node, future.done, timeout)
+    handle = future.result()
+    assert handle.accepted
+    result = handle.get_result_async()
+    assert spin_until(node, result.done, timeout)
+    return result.result().result
+
+
+def _trajectory(points):
+    traj = JointTrajectory(joint_names=list(rd.ARM_JOINTS))
+    for t, q in points:
+        traj.points.append(JointTrajectoryPoint(positions=[float(v) for v in q],
+                                                time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
+    return traj
+
+
+def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
+    proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
+    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
+    assert scene.wait_for_service(timeout_sec=10)
+
+    def scene_call(**kw):
+        future = scene.call_async(SceneCommand.Request(**kw))
+        assert spin_until(ros_node, future.done, 20)
+        return future.result()
+
+    placed = scene_call(command=SceneCommand.Request.PLACE, object_ids=["box_05x05x05"], seed=3)
+    assert placed.success and placed.object_ids == ["box_05x05x05"]
+    assert placed.poses[0].position.z == pytest.approx(0.725, abs=0.01)
+    bad_scene = scene_call(command=SceneCommand.Request.PLACE, object_ids=["no_such_object"])
+    assert not bad_scene.success and "no_such_object" in bad_scene.message
+
+    home = list(rd.HOME)
+    moved = list(home)
+    moved[0] += 0.3
+    ok = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(0.5, home),
+                                                                                                (1.5, moved)])))
+    assert ok.error_code == ExecuteTrajectory.Goal.ERROR_NONE, ok.message
+    assert list(ok.final_state.position)[0] == pytest.approx(moved[0], abs=0.05)
+
+    beyond = list(home)
+    beyond[1] = rd.ARM_UPPER[1] + 0.2
+    nan = list(home)
+    nan[3] = math.nan
+    bad_goals = {
+        "beyond its limits": _trajectory([(1.0, beyond)]),
+        "non-finite": _trajectory([(1.0, nan)]),
+        "does not increase": _trajectory([(1.0, home), (1.0, moved)]),
+        "timestamps too close": _trajectory([(0.01, home)]),  # the arm is at `moved`: 0.3 rad in 10 ms
+    }
+    for expected, traj in bad_goals.items():
+        res = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=traj))
+        assert res.error_code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, expected
+        assert expected in res.message
+
+    for goal, expected in ((GripperCommand.Goal(command=1, mode=1, force=200.0), "force"),
+                           (GripperCommand.Goal(command=1, mode=7, force=30.0), "unknown mode"),
+                           (GripperCommand.Goal(command=1, mode=0, force=math.nan), "force"),
+                           (GripperCommand.Goal(command=5, mode=0, force=30.0), "unknown command")):
+        res = _call_action(ros_node, spin_until, hand, goal)
+        assert res.error_code == GripperCommand.Goal.ERROR_INVALID_COMMAND and expected in res.message
+
+    closed = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=1, mode=1, force=30.0))
+    assert closed.error_code == GripperCommand.Goal.ERROR_NONE
+    assert len(closed.finger_positions) == 3 and not closed.held  # nothing between the fingers up here
+    assert min(closed.finger_positions) > 0.5
+    opened = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=0, mode=2))
+    assert opened.error_code == GripperCommand.Goal.ERROR_NONE
+    assert max(opened.finger_positions) < -0.2
+    assert proc.poll() is None  # still running after every bad command
+    reset = scene_call(command=SceneCommand.Request.RESET)
+    assert reset.success and not reset.object_ids
+
+
+def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin_until):
+    from geometry_msgs.msg import Pose
+
+    from cassl_sim import grasp_pose
+    from cassl_sim.world import TABLE_HEIGHT, SimWorld
+
+    proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
+    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
+    assert scene.wait_for_service(timeout_sec=10)
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
+    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE,
+                                                   object_ids=["box_05x05x05"], poses=[pose]))
+    assert spin_until(ros_node, future.done, 20) and future.result().success
+    top = TABLE_HEIGHT + 0.05
+    ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process
+    try:
+        position, quat = grasp_pose.grasp_pose(0.63, 0.0, top, TABLE_HEIGHT, 0.5, 0.0, 0.0, 0.0)
+        q_goal = ik_world.ik(position, quat)
+        q_pre = ik_world.ik(position + [0, 0, 0.12], quat, seed_q=q_goal)
+        q_up = ik_world.ik(position + [0, 0, 0.2], quat, seed_q=q_goal)
+    finally:
+        ik_world.close()
+    approach = _trajectory([(2.5, q_pre), (3.5, q_goal)])
+    res = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=approach))
+    assert res.error_code == ExecuteTrajectory.Goal.ERROR_NONE, res.message
+    closed = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=1, mode=1, force=40.0))
+    assert closed.contact and closed.held
+    lift = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(1.0, q_up)])))
+    assert lift.error_code == ExecuteTrajectory.Goal.ERROR_NONE, lift.message
+    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.CLEAR + 99))
+    assert spin_until(ros_node, future.done, 20) and not future.result().success  # unknown command
+    assert proc.poll() is None
+
+
+@pytest.mark.parametrize("use_egl", [True, False])
+def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, start_node, ros_node, spin_until):
+    """Bodies must be created on the thread that renders, or the EGL renderer never draws them."""
+    import numpy as np
+
+    from cassl.image_conversion import from_image_msg
+
+    start_sim(start_node, use_egl=use_egl, real_time_factor=0.0, camera_rate=10.0)
+    frames: list[Image] = []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", frames.append, 5)
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert scene.wait_for_service(timeout_sec=40) and spin_until(ros_node, lambda: len(frames) >= 2, 40)
+    empty = from_image_msg(frames[-1]).astype(int)
+    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=["rand_010"], seed=3))
+    assert spin_until(ros_node, future.done, 30) and future.result().success
+    frames.clear()
+    assert spin_until(ros_node, lambda: len(frames) >= 3, 40)
+    changed = (np.abs(from_image_msg(frames[-1]).astype(int) - empty).sum(axis=-1) > 30).sum()
+    assert changed > 500, f"the placed object changed only {changed} pixels"
