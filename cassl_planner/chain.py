@@ -1,0 +1,140 @@
+"""Forward kinematics of the robot model, read from the sim's generated URDF (ROS-free, numpy only).
+
+A `Chain` is the list of joints from `base_link` to one link. Revolute joints turn about their axis; fixed
+ones only carry their origin. `tcp_chain()` reaches the gripper's `grasp_frame` through the 7 arm joints.
+(The camera's pose is robot_description.camera_pose(); tests check it against `chain_to(CAMERA_FRAME)`.)
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from cassl_sim import robot_description as rd
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF rpy (fixed-axis x, y, z) as a rotation matrix."""
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), \
+        math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def quaternion_matrix(q) -> np.ndarray:
+    """3x3 rotation of an (x, y, z, w) quaternion (normalised first)."""
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation of `angle` about unit `axis` (Rodrigues)."""
+    c, s = math.cos(angle), math.sin(angle)
+    x, y, z = axis
+    v = 1 - c
+    return np.array([[c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+                     [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+                     [z * x * v - y * s, z * y * v + x * s, c + z * z * v]])
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    origin: np.ndarray  # 4x4 parent -> joint frame
+    axis: np.ndarray | None  # unit axis in the joint frame; None for fixed joints
+
+
+class Chain:
+    """Joints from base_link to a tip link; `active` names the moving joints in the order q is given.
+
+    Consecutive fixed transforms are merged at construction, so forward kinematics costs one 4x4 product
+    and one axis rotation per moving joint.
+    """
+
+    def __init__(self, joints: list[Joint], active: tuple[str, ...]) -> None:
+        moving = [j.name for j in joints if j.axis is not None]
+        if moving != list(active):
+            raise ValueError(f"chain moves {moving}, expected {list(active)}")
+        self.active = active
+        self.prefixes: list[np.ndarray] = []  # fixed transform before each moving joint
+        self.axes: list[np.ndarray] = []
+        t = np.eye(4)
+        for joint in joints:
+            t = t @ joint.origin
+            if joint.axis is not None:
+                self.prefixes.append(t)
+                self.axes.append(joint.axis)
+                t = np.eye(4)
+        self.suffix = t  # fixed transform from the last moving joint to the tip
+
+    def forward(self, q) -> tuple[np.ndarray, np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+        """Tip position, tip rotation and, per active joint, its (origin, world axis) for the Jacobian."""
+        t = np.eye(4)
+        axes = []
+        r = np.eye(4)
+        for prefix, axis, angle in zip(self.prefixes, self.axes, q):
+            t = t @ prefix
+            axes.append((t[:3, 3].copy(), t[:3, :3] @ axis))
+            r[:3, :3] = axis_angle(axis, angle)
+            t = t @ r
+        t = t @ self.suffix
+        return t[:3, 3], t[:3, :3], axes
+
+    def pose(self, q=()) -> tuple[np.ndarray, np.ndarray]:
+        """Tip position and rotation in base_link."""
+        pos, rot, _ = self.forward(q)
+        return pos, rot
+
+    def jacobian(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tip position, rotation and the 6xN geometric Jacobian (linear rows first)."""
+        pos, rot, axes = self.forward(q)
+        origins = np.array([o for o, _ in axes])
+        dirs = np.array([a for _, a in axes])
+        return pos, rot, np.vstack([np.cross(dirs, pos - origins).T, dirs.T])
+
+def _floats(text: str | None, default: str = "0 0 0") -> list[float]:
+    return [float(v) for v in (text or default).split()]
+
+
+@lru_cache(maxsize=None)
+def _joints_by_child() -> dict[str, tuple[str, Joint]]:
+    root = ET.fromstring(rd.urdf(include_head=True))
+    out = {}
+    for el in root.iter("joint"):
+        origin = el.find("origin")
+        t = np.eye(4)
+        if origin is not None:
+            t[:3, :3] = rpy_matrix(*_floats(origin.get("rpy")))
+            t[:3, 3] = _floats(origin.get("xyz"))
+        axis = None
+        if el.get("type") in ("revolute", "continuous"):
+            a = np.array(_floats(el.find("axis").get("xyz")))
+            axis = a / np.linalg.norm(a)
+        out[el.find("child").get("link")] = (el.find("parent").get("link"), Joint(el.get("name"), t, axis))
+    return out
+
+
+def chain_to(link: str, active: tuple[str, ...] = ()) -> Chain:
+    """The chain from base_link to `link`."""
+    by_child = _joints_by_child()
+    joints = []
+    while link != rd.BASE_FRAME:
+        if link not in by_child:
+            raise KeyError(f"link '{link}' is not connected to {rd.BASE_FRAME}")
+        link, joint = by_child[link]
+        joints.append(joint)
+    return Chain(joints[::-1], active)
+
+
+@lru_cache(maxsize=None)
+def tcp_chain() -> Chain:
+    """base_link -> grasp_frame through the 7 arm joints."""
+    return chain_to(rd.TCP_FRAME, rd.ARM_JOINTS)
+

@@ -1,0 +1,122 @@
+"""The planner service's logic without ROS: validate a request, find the goal (IK for a TCP pose),
+check it, plan, simplify and time-parameterise (ROS-free; it loads OMPL, so see planning.py on exiting).
+
+Result codes are PlanArm's (requests.py). Every step is bounded by the request's time budget.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from cassl_planner.collision import Box, CollisionWorld, table_box
+from cassl_planner.chain import quaternion_matrix
+from cassl_planner.ik import LOWER, UPPER, ArmIK
+from cassl_planner.planning import ArmPlanner, set_seed
+from cassl_planner.requests import (GOAL_IN_COLLISION, INVALID_REQUEST, LIMIT_TOLERANCE, NO_PLAN, OK, UNREACHABLE,
+                                    PlanResult, PlannerConfig, arm_positions, finite, limits_error)
+from cassl_planner.timing import parameterise
+from cassl_sim import robot_description as rd
+
+IK_SHARE = 0.3  # of the budget, at most, for IK
+
+
+class PlannerCore:
+    """Collision world + IK + OMPL planner, one per process."""
+
+    def __init__(self, config: PlannerConfig) -> None:
+        error = config.check()
+        if error:
+            raise ValueError(error)
+        self.config = config
+        set_seed(config.seed)
+        self.rng = np.random.default_rng(config.seed)
+        self.default_table = table_box() if math.isnan(config.table_height) else table_box(config.table_height)
+        self.world = CollisionWorld(self.default_table, config.collision_margin, config.self_margin)
+        self.ik = ArmIK()
+        self.planner = ArmPlanner(self.world, config.planner, config.resolution, config.planner_range,
+                                  config.goal_bias, config.simplify)
+
+    def select_planner(self, name: str) -> None:
+        self.planner.select(name)
+        self.config.planner = name
+
+    def plan(self, start_names, start_positions, goal_position=None, goal_quaternion=None, goal_joints=(),
+             obstacles: list[Box] = (), allowed_contacts=(), table_height: float | None = None,
+             time_budget: float = 0.0) -> PlanResult:
+        """Plan from a named start to a TCP pose (base_link) or, when goal_joints is given, a joint goal."""
+        t0 = time.perf_counter()
+        result = self._plan(t0, start_names, start_positions, goal_position, goal_quaternion, list(goal_joints),
+                            list(obstacles), set(allowed_contacts), table_height, time_budget)
+        result.planning_time = time.perf_counter() - t0
+        return result
+
+    def _plan(self, t0, start_names, start_positions, goal_position, goal_quaternion, goal_joints, obstacles,
+              allowed, table_height, time_budget) -> PlanResult:
+        if not (math.isfinite(time_budget) and time_budget >= 0):
+            return PlanResult(INVALID_REQUEST, f"time_budget must be >= 0 s, got {time_budget}")
+        budget = time_budget or self.config.time_budget
+        start, error = arm_positions(start_names, start_positions)
+        if start is None:
+            return PlanResult(INVALID_REQUEST, error)
+        error = limits_error(start, "start", LIMIT_TOLERANCE)
+        if error:
+            return PlanResult(INVALID_REQUEST, error)
+        start = np.clip(start, LOWER, UPPER)
+        rotation = None
+        if goal_joints:
+            if len(goal_joints) != 7:
+                return PlanResult(INVALID_REQUEST, f"goal_joints has {len(goal_joints)} values, expected 7")
+            goal = np.array(goal_joints, dtype=float)
+            if not finite(goal):
+                return PlanResult(INVALID_REQUEST, "goal_joints has a non-finite value")
+            error = limits_error(goal, "goal_joints", 0.0)
+            if error:
+                return PlanResult(INVALID_REQUEST, error)
+        else:
+            if goal_position is None or goal_quaternion is None:
+                return PlanResult(INVALID_REQUEST, "neither goal_joints nor goal_pose given")
+            if not (finite(goal_position) and finite(goal_quaternion)):
+                return PlanResult(INVALID_REQUEST, "goal_pose has a non-finite value")
+            norm = float(np.linalg.norm(goal_quaternion))
+            if abs(norm - 1.0) > 0.01:
+                return PlanResult(INVALID_REQUEST, f"goal_pose orientation is not a unit quaternion (norm {norm:.4f})")
+            rotation = quaternion_matrix(goal_quaternion)
+        if table_height is not None and not math.isfinite(table_height):
+            return PlanResult(INVALID_REQUEST, "table height is not finite")
+        try:
+            self.world.set_table(self.default_table if table_height is None else table_box(table_height))
+            self.world.set_obstacles(obstacles, allowed)
+        except ValueError as exc:
+            return PlanResult(INVALID_REQUEST, str(exc))
+        start_contacts = self.world.contacts(start)
+        if start_contacts:
+            return PlanResult(INVALID_REQUEST, f"start state is in collision with {', '.join(start_contacts)}")
+        if rotation is not None:
+            ik = self.ik.solve(goal_position, rotation, self.rng, seed=start, restarts=self.config.ik_restarts,
+                               timeout=IK_SHARE * budget, accept=self.world.free)
+            tried = f"{ik.attempts} IK seeds, {ik.seconds:.3f} s"
+            if ik.rejected is not None:
+                return PlanResult(GOAL_IN_COLLISION, f"every IK solution for the goal pose is in collision "
+                                                     f"(the last with {', '.join(self.world.contacts(ik.rejected))}; "
+                                                     f"{tried})")
+            if ik.q is None:
+                return PlanResult(UNREACHABLE, f"no IK solution for the goal pose ({tried})")
+            goal = ik.q
+        contacts = self.world.contacts(goal)
+        if contacts:
+            return PlanResult(GOAL_IN_COLLISION, f"goal configuration is in collision with {', '.join(contacts)}")
+        remaining = budget - (time.perf_counter() - t0)
+        if remaining <= 0:
+            return PlanResult(NO_PLAN, f"time budget of {budget:.3f} s spent before planning", goal=goal)
+        outcome = self.planner.plan(start, goal, remaining)
+        if outcome.waypoints is None:
+            return PlanResult(NO_PLAN, outcome.message, goal=goal)
+        c = self.config
+        times, positions, velocities = parameterise(outcome.waypoints, rd.ARM_VELOCITY, [c.acceleration] * 7,
+                                                    c.velocity_scale, c.sample_period)
+        return PlanResult(OK, f"{self.planner.name}: {len(outcome.waypoints)} waypoints, "
+                              f"{times[-1]:.2f} s long, solved in {outcome.solve_time:.3f} s",
+                          times, positions, velocities, goal=goal)

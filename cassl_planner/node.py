@@ -1,0 +1,138 @@
+"""`planner`: the PlanArm service at planner/plan, over PlannerCore (OMPL EST by default).
+
+A request's goal is a TCP (grasp_frame) pose in base_link (goal_pose; frame_id '' or base_link), or
+goal_joints when given. Obstacles are the request's detections, each a box from its image bbox and heights
+(see obstacles.py; the camera model is the robot model's unless `camera_position`/`camera_orientation`
+are set, intrinsics `fx, fy, cx, cy`); the table top is at their median H_table (else `table_height`, else
+the sim's). The hand may touch the detections listed in allowed_contacts (by id; "table": the table).
+The trajectory starts at the request's start and names the 7 arm joints. `planner` and `time_budget` may
+be changed while running (ros2 param set). The process must leave with os._exit (cassl.run_node does),
+see planning.py.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Duration
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from cassl.errors import ConfigError
+from cassl_msgs.srv import PlanArm
+from cassl_planner import requests
+from cassl_planner.chain import quaternion_matrix
+from cassl_planner.core import PlannerCore
+from cassl_planner.obstacles import detection_box
+from cassl_planner.planning import PLANNERS
+from cassl_sim import robot_description as rd
+from cassl_sim.camera import Intrinsics
+
+CODES = {requests.OK: PlanArm.Request.RESULT_OK,
+         requests.INVALID_REQUEST: PlanArm.Request.RESULT_INVALID_REQUEST,
+         requests.UNREACHABLE: PlanArm.Request.RESULT_UNREACHABLE,
+         requests.GOAL_IN_COLLISION: PlanArm.Request.RESULT_GOAL_IN_COLLISION,
+         requests.NO_PLAN: PlanArm.Request.RESULT_NO_PLAN}
+
+
+def _duration(t: float) -> Duration:
+    ns = int(round(t * 1e9))
+    return Duration(sec=ns // 10**9, nanosec=ns % 10**9)
+
+
+class PlannerNode(Node):
+    """Serves collision-free arm trajectories."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("planner", **kwargs)
+        p = self.declare_parameter
+        defaults = requests.PlannerConfig()
+        values = {k: type(v)(p(k, v).value) for k, v in vars(defaults).items()}
+        config = requests.PlannerConfig(**values)
+        error = config.check()
+        if config.planner not in PLANNERS:
+            error = error or f"unknown planner '{config.planner}'; known: {', '.join(PLANNERS)}"
+        intr = Intrinsics()
+        self.intrinsics = Intrinsics(intr.width, intr.height, float(p("fx", intr.fx).value),
+                                     float(p("fy", intr.fy).value), float(p("cx", intr.cx).value),
+                                     float(p("cy", intr.cy).value))
+        self.padding = float(p("obstacle_padding", 0.01).value)
+        position = [float(v) for v in p("camera_position", [0.0]).value]
+        orientation = [float(v) for v in p("camera_orientation", [0.0]).value]
+        if len(position) == 3 and len(orientation) == 4:
+            self.camera = (np.array(position), quaternion_matrix(orientation))
+        elif len(position) == 1 and len(orientation) == 1:
+            self.camera = rd.camera_pose()
+        else:
+            error = error or "give both camera_position [x, y, z] and camera_orientation [x, y, z, w], or neither"
+        if self.padding < 0:
+            error = error or "obstacle_padding must be >= 0"
+        if error:
+            raise ConfigError(f"planner: {error}")
+        self.core = PlannerCore(config)
+        self.add_on_set_parameters_callback(self._on_parameters)
+        self.create_service(PlanArm, "planner/plan", self._plan)
+        self.get_logger().info(f"planner up ({config.planner}, budget {config.time_budget} s)")
+
+    def _on_parameters(self, params) -> SetParametersResult:
+        for param in params:
+            if param.name == "planner" and param.value not in PLANNERS:
+                return SetParametersResult(successful=False, reason=f"unknown planner '{param.value}'")
+            if param.name == "time_budget" and not (isinstance(param.value, float) and param.value > 0):
+                return SetParametersResult(successful=False, reason="time_budget must be a float > 0")
+            if param.name not in ("planner", "time_budget"):
+                return SetParametersResult(successful=False, reason=f"'{param.name}' is fixed at start")
+        for param in params:
+            if param.name == "planner":
+                self.core.select_planner(param.value)
+            else:
+                self.core.config.time_budget = param.value
+        return SetParametersResult(successful=True)
+
+    def _plan(self, request: PlanArm.Request, response: PlanArm.Response) -> PlanArm.Response:
+        try:
+            result = self._solve(request)
+        except Exception as exc:  # a bad request must never take the service down
+            self.get_logger().error(f"planning request failed: {exc!r}")
+            result = requests.PlanResult(requests.INVALID_REQUEST, f"request could not be handled: {exc}")
+        response.result = CODES[result.code]
+        response.message = result.message
+        response.planning_time = float(result.planning_time)
+        if result.code == requests.OK:
+            traj = JointTrajectory(joint_names=list(rd.ARM_JOINTS))
+            for t, q, qd in zip(result.times, result.positions, result.velocities):
+                traj.points.append(JointTrajectoryPoint(positions=[float(v) for v in q],
+                                                        velocities=[float(v) for v in qd],
+                                                        time_from_start=_duration(float(t))))
+            response.trajectory = traj
+        text = f"plan: {result.message} ({result.planning_time:.3f} s)"
+        if result.code == requests.OK:
+            self.get_logger().info(text)
+        else:
+            self.get_logger().warning(text)
+        return response
+
+    def _solve(self, request: PlanArm.Request) -> requests.PlanResult:
+        frame = request.goal_pose.header.frame_id
+        if not request.goal_joints and frame not in ("", rd.BASE_FRAME):
+            return requests.PlanResult(requests.INVALID_REQUEST,
+                                       f"goal_pose must be in {rd.BASE_FRAME}, got frame '{frame}'")
+        pose = request.goal_pose.pose
+        boxes, heights = [], []
+        for obj in request.obstacles.objects:
+            roi = obj.bbox
+            if not (math.isfinite(obj.height_pc) and math.isfinite(obj.table_height)) or roi.width == 0 \
+                    or roi.height == 0:
+                return requests.PlanResult(requests.INVALID_REQUEST, f"obstacle {obj.id} has no finite heights or bbox")
+            boxes.append(detection_box(str(obj.id), (roi.x_offset, roi.y_offset, roi.width, roi.height),
+                                       obj.height_pc, obj.table_height, self.intrinsics, *self.camera, self.padding))
+            heights.append(obj.table_height)
+        table = float(np.median(heights)) if heights else None
+        return self.core.plan(
+            list(request.start.name), list(request.start.position),
+            goal_position=[pose.position.x, pose.position.y, pose.position.z],
+            goal_quaternion=[pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w],
+            goal_joints=list(request.goal_joints), obstacles=boxes, allowed_contacts=set(request.allowed_contacts),
+            table_height=table, time_budget=float(request.time_budget))

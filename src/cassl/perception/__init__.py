@@ -1,0 +1,1 @@
+"""Perception: background subtraction on RGB-D frames -> detected objects (ROS-free cores, one node)."""

@@ -1,0 +1,168 @@
+"""`perception`: background subtraction on the head camera -> /perception/objects (DetectedObjects).
+
+Subscribes head_camera/rgb/image_raw (rgb8), head_camera/depth_registered/image_raw (32FC1, m, registered
+to RGB) and head_camera/rgb/camera_info; pairs RGB and depth by stamp. The first `background_frames`
+pairs after start (with `learn_on_start`) or after a call to the std_srvs/Trigger service
+perception/learn_background are the empty-table background; the service answers once they are learned
+(or after `learn_timeout` s). From then on every pair gives one DetectedObjects (header: the RGB stamp,
+frame base_link; bboxes in image pixels) and, with `publish_debug`, perception/debug_image (rgb8, the
+detections drawn). The camera pose in base_link comes from the robot model unless `camera_position`
+[x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given (a real robot's calibration).
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import CameraInfo, Image, RegionOfInterest
+from std_srvs.srv import Trigger
+
+from cassl.errors import ConfigError
+from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.perception.background import ForegroundConfig
+from cassl.perception.detection import DetectionConfig
+from cassl.perception.geometry import Camera
+from cassl.perception.pipeline import Perception, draw
+from cassl_msgs.msg import DetectedObject, DetectedObjects
+from cassl_planner.chain import quaternion_matrix
+from cassl_sim.robot_description import camera_pose
+
+PENDING_FRAMES = 10  # unmatched RGB or depth images kept while waiting for their partner
+
+
+def _stamp_key(msg) -> tuple[int, int]:
+    return msg.header.stamp.sec, msg.header.stamp.nanosec
+
+
+class PerceptionNode(Node):
+    """Detects objects placed on the table after the background was learned."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("perception", **kwargs)
+        p = self.declare_parameter
+        frames = int(p("background_frames", 5).value)
+        learn_on_start = bool(p("learn_on_start", True).value)
+        self.learn_timeout = float(p("learn_timeout", 10.0).value)
+        self.publish_debug = bool(p("publish_debug", True).value)
+        position = [float(v) for v in p("camera_position", [0.0]).value]
+        orientation = [float(v) for v in p("camera_orientation", [0.0]).value]
+        defaults_fg, defaults_det = ForegroundConfig(), DetectionConfig()
+        fg = ForegroundConfig(**{k: type(v)(p(k, v).value) for k, v in vars(defaults_fg).items()})
+        det = DetectionConfig(**{k: type(v)(p(k, v).value) for k, v in vars(defaults_det).items()})
+        error = fg.check() or det.check()
+        if frames < 1 or self.learn_timeout <= 0:
+            error = error or "background_frames >= 1 and learn_timeout > 0"
+        if error:
+            raise ConfigError(f"perception: {error}")
+        if len(position) == 3 and len(orientation) == 4:
+            if not np.isclose(np.linalg.norm(orientation), 1.0, atol=1e-3):
+                raise ConfigError("camera_orientation must be a unit quaternion [x, y, z, w]")
+            self.camera_position, self.camera_rotation = np.array(position), quaternion_matrix(orientation)
+        elif len(position) == 1 and len(orientation) == 1:
+            self.camera_position, self.camera_rotation = camera_pose()
+        else:
+            raise ConfigError("give both camera_position [x, y, z] and camera_orientation [x, y, z, w], or neither")
+        self.frames, self.fg, self.det = frames, fg, det
+        self.perception: Perception | None = None  # built once camera_info arrives
+        self.learning = learn_on_start
+        self.learned = threading.Event()
+        self.lock = threading.Lock()
+        self.rgb: dict[tuple[int, int], Image] = {}
+        self.depth: dict[tuple[int, int], Image] = {}
+        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        frames_group = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(Image, "head_camera/rgb/image_raw", self._on_rgb, qos, callback_group=frames_group)
+        self.create_subscription(Image, "head_camera/depth_registered/image_raw", self._on_depth, qos,
+                                 callback_group=frames_group)
+        self.create_subscription(CameraInfo, "head_camera/rgb/camera_info", self._on_info, qos,
+                                 callback_group=frames_group)
+        self.objects_pub = self.create_publisher(DetectedObjects, "perception/objects", 10)
+        self.debug_pub = self.create_publisher(Image, "perception/debug_image", 2)
+        self.create_service(Trigger, "perception/learn_background", self._learn_service,
+                            callback_group=ReentrantCallbackGroup())
+
+    # ---- inputs -------------------------------------------------------------------------------------------
+    def _on_info(self, msg: CameraInfo) -> None:
+        if self.perception is not None:
+            return
+        fx, fy, cx, cy = msg.k[0], msg.k[4], msg.k[2], msg.k[5]
+        if fx <= 0 or fy <= 0:
+            self.get_logger().error("camera_info without a focal length; waiting for a valid one")
+            return
+        camera = Camera(fx, fy, cx, cy, self.camera_position, self.camera_rotation)
+        with self.lock:
+            self.perception = Perception(camera, self.frames, self.fg, self.det)
+
+    def _on_rgb(self, msg: Image) -> None:
+        self._pair(msg, self.rgb, self.depth, rgb_first=True)
+
+    def _on_depth(self, msg: Image) -> None:
+        self._pair(msg, self.depth, self.rgb, rgb_first=False)
+
+    def _pair(self, msg: Image, mine: dict, other: dict, rgb_first: bool) -> None:
+        key = _stamp_key(msg)
+        partner = other.pop(key, None)
+        if partner is None:
+            mine[key] = msg
+            while len(mine) > PENDING_FRAMES:
+                mine.pop(next(iter(mine)))
+            return
+        for old in [k for k in other if k < key]:  # older halves will never be matched now
+            other.pop(old)
+        rgb_msg, depth_msg = (msg, partner) if rgb_first else (partner, msg)
+        try:
+            rgb = from_image_msg(rgb_msg, "rgb8")
+            depth = from_image_msg(depth_msg, "32FC1")
+            if rgb.shape[:2] != depth.shape:
+                raise ValueError(f"rgb {rgb.shape[:2]} and depth {depth.shape} differ in size")
+            self._frame(rgb, depth, rgb_msg)
+        except ValueError as exc:
+            self.get_logger().error(f"frame dropped: {exc}", throttle_duration_sec=5.0)
+
+    # ---- processing ---------------------------------------------------------------------------------------
+    def _frame(self, rgb: np.ndarray, depth: np.ndarray, rgb_msg: Image) -> None:
+        with self.lock:
+            perception = self.perception
+            if perception is None:
+                return
+            if self.learning:
+                if perception.learn(rgb, depth):
+                    self.learning = False
+                    self.learned.set()
+                    table = perception.table
+                    self.get_logger().info("background learned" + (
+                        f", table at z = {table.c:.3f} m" if table is not None else ", no table plane found"))
+                return
+            if not perception.ready:
+                return
+            detections = perception.process(rgb, depth)
+        out = DetectedObjects()
+        out.header.stamp = rgb_msg.header.stamp
+        out.header.frame_id = "base_link"
+        for i, d in enumerate(detections):
+            x, y, w, h = d.bbox
+            obj = DetectedObject(id=i, mask_area=d.mask_area, height_pc=d.height_pc, table_height=d.table_height)
+            obj.bbox = RegionOfInterest(x_offset=x, y_offset=y, width=w, height=h)
+            obj.centroid.x, obj.centroid.y, obj.centroid.z = d.centroid
+            out.objects.append(obj)
+        self.objects_pub.publish(out)
+        if self.publish_debug:
+            self.debug_pub.publish(to_image_msg(draw(rgb, detections), "rgb8", rgb_msg.header.frame_id,
+                                                rgb_msg.header.stamp))
+
+    def _learn_service(self, request, response):
+        with self.lock:
+            self.learned.clear()
+            if self.perception is not None:
+                self.perception.relearn()
+            self.learning = True
+        if self.learned.wait(self.learn_timeout):
+            response.success, response.message = True, f"background learned from {self.frames} frames"
+        else:
+            response.success = False
+            response.message = f"no {self.frames} RGB-D frames (with camera_info) within {self.learn_timeout} s"
+        return response

@@ -1,0 +1,109 @@
+"""The perception node over DDS, fed frames rendered by the sim in the test process: learns the background,
+detects a placed object (checked against the sim's segmentation), publishes the debug image, re-learns on
+request, and reports a learning timeout."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from scenes import iou, place_scene, truths
+from sensor_msgs.msg import CameraInfo, Image
+from std_srvs.srv import Trigger
+
+from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl_msgs.msg import DetectedObjects
+from cassl_sim.world import TABLE_HEIGHT, SimWorld
+
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "perception.yaml"
+FRAME = "head_camera_rgb_optical_frame"
+
+
+class Camera:
+    """Publishes sim frames as the head camera driver does."""
+
+    def __init__(self, node, world: SimWorld) -> None:
+        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        self.rgb = node.create_publisher(Image, "/head_camera/rgb/image_raw", qos)
+        self.depth = node.create_publisher(Image, "/head_camera/depth_registered/image_raw", qos)
+        self.info = node.create_publisher(CameraInfo, "/head_camera/rgb/camera_info", qos)
+        self.world, self.count = world, 0
+        intr = world.intrinsics
+        self.camera_info = CameraInfo(width=intr.width, height=intr.height, k=intr.k().flatten().tolist())
+        self.camera_info.header.frame_id = FRAME
+
+    def publish(self, frame) -> None:
+        self.count += 1
+        stamp = Time(sec=self.count)
+        self.camera_info.header.stamp = stamp
+        self.info.publish(self.camera_info)
+        self.rgb.publish(to_image_msg(frame.rgb, "rgb8", FRAME, stamp))
+        self.depth.publish(to_image_msg(frame.depth, "32FC1", FRAME, stamp))
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = SimWorld(seed=5)
+    yield w
+    w.close()
+
+
+def _stream(ros_node, spin_until, camera, frames, until=lambda: False, period=0.15, settle=8.0):
+    """Publish frames every `period` s until `until()`; then wait up to `settle` s for it."""
+    for frame in frames:
+        camera.publish(frame)
+        if spin_until(ros_node, until, period):
+            return True
+    return spin_until(ros_node, until, settle)
+
+
+def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node, spin_until):
+    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 3.0})
+    camera = Camera(ros_node, world)
+    received: list[DetectedObjects] = []
+    debug: list[Image] = []
+    ros_node.create_subscription(DetectedObjects, "/perception/objects", received.append, 10)
+    ros_node.create_subscription(Image, "/perception/debug_image", debug.append, 2)
+    topics = ("/head_camera/rgb/image_raw", "/head_camera/depth_registered/image_raw", "/head_camera/rgb/camera_info")
+    assert spin_until(ros_node, lambda: all(ros_node.count_subscribers(t) for t in topics)
+                      and ros_node.count_publishers("/perception/objects"), 30), start_node.output(process)
+    spin_until(ros_node, lambda: False, 1.0)
+
+    world.clear_objects()
+    empty = [world.render(noise=True) for _ in range(8)]
+    assert _stream(ros_node, spin_until, camera, empty, lambda: len(received) > 0), start_node.output(process)
+    assert all(len(m.objects) == 0 for m in received)
+
+    bodies = place_scene(world, np.random.default_rng(42), 1)
+    truth = truths(world, world.render(noise=False, with_segmentation=True), bodies)[0]
+    scene = [world.render(noise=True) for _ in range(3)]
+    received.clear()
+    assert _stream(ros_node, spin_until, camera, scene, lambda: any(m.objects for m in received))
+    msg = next(m for m in received if m.objects)
+    assert msg.header.frame_id == "base_link" and len(msg.objects) == 1
+    obj = msg.objects[0]
+    bbox = (obj.bbox.x_offset, obj.bbox.y_offset, obj.bbox.width, obj.bbox.height)
+    assert iou(bbox, truth.bbox) >= 0.8
+    assert abs(obj.height_pc - truth.top) < 0.015 and abs(obj.table_height - TABLE_HEIGHT) < 0.003
+    assert TABLE_HEIGHT < obj.centroid.z < obj.height_pc and 0.45 < obj.centroid.x < 0.85
+    assert spin_until(ros_node, lambda: len(debug) > 0, 5)
+    image = from_image_msg(debug[-1], "rgb8")
+    assert image.shape == (480, 640, 3)
+
+    # re-learn with the object in place: it becomes background
+    learn = ros_node.create_client(Trigger, "/perception/learn_background")
+    assert spin_until(ros_node, learn.service_is_ready, 10)
+    spin_until(ros_node, lambda: False, 1.0)
+    future = learn.call_async(Trigger.Request())
+    assert _stream(ros_node, spin_until, camera, scene * 4, future.done)
+    assert future.result().success, future.result().message
+    received.clear()
+    assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
+    assert all(len(m.objects) == 0 for m in received)
+
+    # no frames: the service says so after learn_timeout
+    future = learn.call_async(Trigger.Request())
+    assert spin_until(ros_node, future.done, 10)
+    assert not future.result().success and "within 3.0 s" in future.result().message
+    assert process.poll() is None

@@ -1,0 +1,123 @@
+"""Planner core through a child process: trajectories are collision-free (checked densely, at margin 0),
+within limits and end at the goal; a goal inside the table, bad requests and a spent budget fail
+explicitly and quickly."""
+
+import math
+
+import numpy as np
+import pytest
+from probe_client import grasp_request, run_probe
+
+from cassl_planner.chain import tcp_chain
+from cassl_planner.collision import Box, CollisionWorld
+from cassl_planner.requests import GOAL_IN_COLLISION, INVALID_REQUEST, NO_PLAN, OK, UNREACHABLE
+from cassl_planner.chain import quaternion_matrix
+from cassl_planner.ik import rotation_error
+from cassl_sim import robot_description as rd
+
+DENSE_STEP = 0.004  # rad (max-norm) between checks: five times finer than the planner's 0.02 rad (L2)
+HOME = list(rd.HOME)
+ABOVE_TABLE = [-0.153, -0.86, 0.282, 1.572, -0.236, 0.892, 0.213]  # free: the hand above the table, pointing down
+
+
+def dense_free(world: CollisionWorld, positions: np.ndarray) -> bool:
+    return all(world.segment_free(a, b, DENSE_STEP, margin=0.0) for a, b in zip(positions[:-1], positions[1:]))
+
+
+def check_trajectory(world: CollisionWorld, request: dict, result: dict) -> None:
+    times, q, qd = (np.array(result[k]) for k in ("times", "positions", "velocities"))
+    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
+    assert q.shape[1] == 7 and np.allclose(q[0], request["start_positions"])
+    assert np.all(q >= np.array(rd.ARM_LOWER) - 1e-9) and np.all(q <= np.array(rd.ARM_UPPER) + 1e-9)
+    vmax = np.array(rd.ARM_VELOCITY)
+    assert np.all(np.abs(qd) <= vmax + 1e-9)
+    assert np.all(np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None] <= vmax + 1e-9)
+    assert np.allclose(qd[-1], 0.0)
+    boxes = [Box(n, tuple(c), tuple(h)) for n, c, h in request.get("obstacles", [])]
+    world.set_obstacles(boxes, set(request.get("allowed_contacts", [])))
+    assert dense_free(world, q), "trajectory touches something between the planner's checks"
+    if "goal_position" in request:
+        pos, rot = tcp_chain().pose(q[-1])
+        assert np.linalg.norm(pos - request["goal_position"]) < 2e-3
+        assert np.linalg.norm(rotation_error(rot, quaternion_matrix(request["goal_quaternion"]))) < 0.02
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = CollisionWorld(margin=0.0)
+    yield w
+    w.close()
+
+
+@pytest.mark.parametrize("planner", ["EST", "RRTConnect"])
+def test_grasp_trajectories_are_collision_free_and_within_limits(planner, world):
+    rng = np.random.default_rng(11)
+    requests = [grasp_request(rng) for _ in range(10)]
+    requests[0]["planner"] = planner
+    results = run_probe(requests)
+    ok = [(req, res) for req, res in zip(requests, results) if res["code"] == OK]
+    assert len(ok) >= 5, [r["message"] for r in results]
+    for req, res in zip(requests, results):
+        assert res["code"] in (OK, UNREACHABLE, GOAL_IN_COLLISION), res["message"]
+        assert res["planning_time"] < req["time_budget"] + 0.3
+    for req, res in ok:
+        check_trajectory(world, req, res)
+
+
+def _blocked_request(budget: float) -> dict:
+    """HOME to a joint goal with a box where the straight joint-space line would take the hand."""
+    goal = ABOVE_TABLE
+    middle = (np.array(HOME) + goal) / 2
+    centre = tcp_chain().pose(middle)[0]
+    return {"start_names": list(rd.ARM_JOINTS), "start_positions": HOME, "goal_joints": goal,
+            "obstacles": [["wall", centre.tolist(), [0.08, 0.08, 0.08]]], "time_budget": budget}
+
+
+def test_detour_around_an_obstacle_and_no_plan_within_a_tiny_budget(world):
+    requests = [_blocked_request(3.0), _blocked_request(0.01)]
+    detour, rushed = run_probe(requests)
+    assert detour["code"] == OK, detour["message"]
+    assert len(detour["times"]) > 2
+    check_trajectory(world, requests[0], detour)
+    assert rushed["code"] == NO_PLAN and "no path" in rushed["message"], rushed["message"]
+    assert rushed["planning_time"] < 0.5
+
+
+def test_goal_inside_the_table_is_unreachable_within_the_budget():
+    down = [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]  # tool x (approach) pointing down
+    requests = [{"start_names": list(rd.ARM_JOINTS), "start_positions": HOME, "goal_position": [0.8, 0.0, z],
+                 "goal_quaternion": down, "time_budget": 1.0} for z in (0.675, 0.60)]
+    for res in run_probe(requests):
+        assert res["code"] in (UNREACHABLE, GOAL_IN_COLLISION), res["message"]
+        assert res["planning_time"] < 1.2
+        assert "collision" in res["message"] or "no IK" in res["message"]
+
+
+def test_bad_requests_are_rejected_and_the_core_keeps_serving():
+    names = list(rd.ARM_JOINTS)
+    good = {"start_names": names, "start_positions": HOME, "goal_joints": ABOVE_TABLE,
+            "time_budget": 2.0}
+    bad = [
+        ({**good, "start_positions": [math.nan] + HOME[1:]}, "non-finite"),
+        ({**good, "start_names": names[:6], "start_positions": HOME[:6]}, "lacks arm joints"),
+        ({**good, "start_positions": HOME[:6]}, "names but"),
+        ({**good, "goal_joints": [0.0] * 6}, "expected 7"),
+        ({**good, "goal_joints": [0.0, math.nan, 0, 0, 0, 0, 0]}, "non-finite"),
+        ({**good, "goal_joints": [5.0, 0, 0, 0, 0, 0, 0]}, "beyond its limits"),
+        ({**good, "goal_joints": [], "goal_position": [0.6, 0.0, 0.9], "goal_quaternion": [0, 0, 0, 2.0]},
+         "unit quaternion"),
+        ({**good, "time_budget": math.nan}, "time_budget"),
+    ]
+    results = run_probe([b for b, _ in bad] + [good])
+    for (_, text), res in zip(bad, results):
+        assert res["code"] == INVALID_REQUEST and text in res["message"], res["message"]
+    assert results[-1]["code"] == OK, results[-1]["message"]
+
+
+def test_hand_may_touch_the_table_only_when_allowed():
+    down = [0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)]
+    base = {"start_names": list(rd.ARM_JOINTS), "start_positions": HOME, "goal_position": [0.62, 0.0, 0.705],
+            "goal_quaternion": down, "obstacles": [["0", [0.62, 0.0, 0.74], [0.03, 0.02, 0.04]]], "time_budget": 2.0}
+    refused, allowed = run_probe([{**base, "allowed_contacts": ["0"]}, {**base, "allowed_contacts": ["0", "table"]}])
+    assert refused["code"] == GOAL_IN_COLLISION and "table" in refused["message"], refused["message"]
+    assert allowed["code"] == OK, allowed["message"]
