@@ -102,6 +102,7 @@ def _spin_until(node, condition, timeout: float = 10.0) -> bool:
             executor.spin_once(timeout_sec=0.05)
     finally:
         executor.remove_node(node)
+        executor.shutdown()  # now, while the context lives (garbage collection after its shutdown raises)
     return condition()
 
 
