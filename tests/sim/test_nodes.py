@@ -26,6 +26,17 @@ def start_sim(start_node, **params) -> subprocess.Popen:
     return start_node("sim_world", CONFIG, parameters=params)
 
 
+def start_sim_with_clients(start_node, ros_node):
+    """The sim (3x real time) and ready clients of its arm and gripper actions and scene service."""
+    proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
+    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
+    assert scene.wait_for_service(timeout_sec=10)
+    return proc, arm, hand, scene
+
+
 def _t(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
@@ -69,12 +80,7 @@ def _trajectory(points):
 
 
 def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
-    proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
-    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
-    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
-    scene = ros_node.create_client(SceneCommand, "/sim/scene")
-    assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
-    assert scene.wait_for_service(timeout_sec=10)
+    proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
 
     def scene_call(**kw):
         future = scene.call_async(SceneCommand.Request(**kw))
@@ -135,12 +141,7 @@ def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin
     from cassl_sim import grasp_pose
     from cassl_sim.world import TABLE_HEIGHT, SimWorld
 
-    proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
-    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
-    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
-    scene = ros_node.create_client(SceneCommand, "/sim/scene")
-    assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
-    assert scene.wait_for_service(timeout_sec=10)
+    proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
     pose = Pose()
     pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
     future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE,
