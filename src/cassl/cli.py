@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from cassl.errors import ConfigError
 
 COMMANDS = {
+    "run": ("cassl.commands.run", "run or resume the whole experiment (Algorithm 1) through the node graph"),
     "launch": ("cassl.commands.launch", "start a node graph from a YAML file"),
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),

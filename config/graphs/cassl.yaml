@@ -1,0 +1,25 @@
+# The CASSL experiment graph: `cassl run` launches it with the profile and run folder set on the orchestrator
+# (and the profile's policy settings on policy_server). The orchestrator finishing stops the graph.
+nodes:
+  - name: recorder            # first to start, last to stop: it sees every trial record
+    node: recorder
+    params: ../recorder.yaml
+  - name: sim_world
+    node: sim_world
+    params: ../sim.yaml
+    parameters: {real_time_factor: 0.0, camera_rate: 5.0}
+  - name: perception
+    node: perception
+    params: ../perception.yaml
+    parameters: {publish_debug: false}
+  - name: planner
+    node: planner
+    params: ../planner.yaml
+    parameters: {velocity_scale: 1.0, acceleration: 2.5}
+  - name: policy_server
+    node: policy_server
+    params: ../policy_server.yaml
+    parameters: {torch_threads: 1}
+  - name: orchestrator
+    node: orchestrator
+    params: ../orchestrator.yaml

@@ -1,0 +1,17 @@
+# orchestrator node (cassl.orchestrator.node); `cassl run` sets run_dir, profile and current_bag.
+/**:
+  ros__parameters:
+    run_dir: "."               # the run folder (its name is the session of every trial record)
+    profile: quick             # config/profiles/NAME.yaml, or a path
+    bag_dir: bags              # under run_dir: the recorder's bags, read back to resume
+    current_bag: ""            # the bag this launch's recorder writes (not read back)
+    replan_budget: 5.0         # s: a plan that ran out of time (RESULT_NO_PLAN) is asked once more with this budget
+    startup_timeout: 120.0     # s to wait for every service, action and stream of the graph
+    # seconds per try of each call (then profile trial.retries more tries; each capped at trial.timeout_s)
+    timeout_scene: 15.0        # /sim/scene RESET, PLACE
+    timeout_learn_background: 15.0  # /perception/learn_background
+    timeout_detection: 5.0     # a camera frame after the reset; detections after the placement
+    timeout_policy: 10.0       # /policy/get_grasp, /policy/load
+    timeout_plan: 10.0         # /planner/plan
+    timeout_arm: 30.0          # arm action, goal to result
+    timeout_gripper: 10.0      # gripper action, goal to result

@@ -1,0 +1,58 @@
+"""Run (or resume) the whole CASSL experiment, Algorithm 1, through the multi-process node graph.
+
+Launches config/graphs/cassl.yaml with the profile and run folder set on the orchestrator. The run folder
+gets bags/ (every trial record), indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json,
+logs/ and the nodes' params/. Running the same command again after a kill resumes: the plan is fixed by
+the profile, the trials already done are read back from the bags and finished checkpoints are reused.
+Exit code: the launcher's (0 when the experiment finished).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+from cassl.experiment.profile import PROFILE_DIR, load_profile
+from cassl.launch.graph import load_graph
+from cassl.launch.launcher import Launcher
+from cassl.recorder_node import unique_bag_path
+from cassl.ros_env import claim_domain_id, ros_environment
+
+GRAPH = PROFILE_DIR.parent / "graphs" / "cassl.yaml"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--profile", default="quick",
+                        help="profile name (config/profiles/) or YAML path (default quick)")
+    parser.add_argument("--run-dir", type=Path, help="run folder, created or resumed (default runs/PROFILE)")
+    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
+    parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+
+
+def run(args: argparse.Namespace) -> int:
+    profile = load_profile(args.profile)
+    profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
+    run_dir = (args.run_dir or Path("runs") / profile.name).resolve()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    bag = unique_bag_path(run_dir / "bags", "run").name
+    settings = {
+        "recorder": {"bag_name": bag},
+        "policy_server": {"n_patches": profile.n_patches, "epsilon_post": profile.epsilon_post,
+                          "epsilon_pre": profile.epsilon_pre},
+        "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag},
+    }
+    graph = load_graph(GRAPH)
+    nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
+                  for n in graph.nodes)
+    graph = dataclasses.replace(graph, nodes=nodes)
+    lock = None
+    domain = args.domain_id
+    if domain is None:
+        domain, lock = claim_domain_id()
+    print(f"[run] profile {profile.name}, run folder {run_dir}, bag bags/{bag}, ROS_DOMAIN_ID {domain}", flush=True)
+    try:
+        return Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
+    finally:
+        if lock is not None:
+            lock.close()

@@ -1,0 +1,84 @@
+"""Service and action calls made from a worker thread while the node's executor spins elsewhere.
+
+Every call waits on its future with a timeout per try and is retried; a node that never answers raises
+NodeTimeout. (A response can be lost, e.g. the first call right after service_is_ready(): the try
+times out, the pending request is dropped and the call is sent again.)
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+
+from rclpy.action import ActionClient
+from rclpy.client import Client
+from rclpy.task import Future
+
+
+class NodeTimeout(Exception):
+    """A node did not answer in time on any try."""
+
+
+class Rejected(Exception):
+    """An action server rejected a goal on every try."""
+
+
+def wait_future(future: Future, timeout: float) -> bool:
+    """Block until the future is done (True) or `timeout` seconds pass (False)."""
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    return done.wait(timeout)
+
+
+def _wait_until(ready, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
+@dataclass
+class Caller:
+    """Calls with `timeout` seconds per try and `retries` further tries."""
+
+    timeout: float
+    retries: int
+
+    def service(self, client: Client, request, timeout: float | None = None):
+        """The service's response; NodeTimeout after every try timed out."""
+        timeout = timeout or self.timeout
+        for _ in range(self.retries + 1):
+            if not _wait_until(client.service_is_ready, timeout):
+                continue
+            future = client.call_async(request)
+            if wait_future(future, timeout):
+                return future.result()
+            client.remove_pending_request(future)
+        raise NodeTimeout(f"{client.srv_name}: no answer within {timeout:g} s ({self.retries + 1} tries)")
+
+    def action(self, client: ActionClient, goal, timeout: float | None = None):
+        """The action's result message; NodeTimeout or Rejected after every try failed."""
+        timeout = timeout or self.timeout
+        name = client._action_name
+        rejected = False
+        for _ in range(self.retries + 1):
+            if not _wait_until(client.server_is_ready, timeout):
+                continue
+            sent = client.send_goal_async(goal)
+            if not wait_future(sent, timeout):
+                continue
+            handle = sent.result()
+            if not handle.accepted:
+                rejected = True
+                time.sleep(0.1)
+                continue
+            result = handle.get_result_async()
+            if wait_future(result, timeout):
+                return result.result().result
+            handle.cancel_goal_async()
+        if rejected:
+            raise Rejected(f"{name}: goal rejected ({self.retries + 1} tries)")
+        raise NodeTimeout(f"{name}: no result within {timeout:g} s ({self.retries + 1} tries)")

@@ -1,0 +1,330 @@
+"""GraphExecutor: Algorithm 1's TrialExecutor over the graph's services and actions.
+
+One trial, node by node (docs/orchestrator.md has the table, with timeouts and outcomes):
+  sim_world /sim/scene RESET -> perception /perception/learn_background -> /sim/scene PLACE -> the first
+  /perception/objects after the placement -> controls (the design row, or policy_server /policy/get_grasp)
+  -> grasp poses (cassl_planner.grasp) -> planner /planner/plan to the pre-grasp -> sim_world arm action
+  there -> the straight approach (IK along the line), stop on contact -> gripper action CLOSE -> the
+  straight lift -> judge: did the object rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
+Every failure ends the trial with its outcome; the record is published all the same.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from builtin_interfaces.msg import Duration
+from geometry_msgs.msg import PoseStamped
+from rclpy.action import ActionClient
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from cassl.experiment.algorithm import Sampling
+from cassl.experiment.plan import PlannedTrial
+from cassl.experiment.profile import Profile
+from cassl.image_conversion import from_image_msg
+from cassl.orchestrator import records
+from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected
+from cassl.orchestrator.sensors import Sensors
+from cassl_learner import samplers
+from cassl_learner.datasets import TRIALS_TOPIC, TrialRecord, record_from_message
+from cassl_msgs.action import ExecuteTrajectory, GripperCommand
+from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy, LoadPolicy, PlanArm, SceneCommand
+from cassl_planner.chain import tcp_chain
+from cassl_planner.grasp import grasp_poses_at_pixel
+from cassl_planner.ik import ArmIK, line_waypoints
+from cassl_sim import robot_description as rd
+from cassl_sim.camera import Intrinsics
+from cassl_sim.objects import canonical_yaw
+from cassl_sim.trial import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED
+from cassl_sim.world import WORKSPACE
+
+POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY}
+PLAN_OUTCOMES = {PlanArm.Request.RESULT_UNREACHABLE: GraspTrial.OUTCOME_UNREACHABLE,
+                 PlanArm.Request.RESULT_GOAL_IN_COLLISION: GraspTrial.OUTCOME_COLLISION,
+                 PlanArm.Request.RESULT_NO_PLAN: GraspTrial.OUTCOME_PLAN_FAILED,
+                 PlanArm.Request.RESULT_INVALID_REQUEST: GraspTrial.OUTCOME_ERROR}
+BASE_FRAME = "base_link"
+LINE_STEPS = 6  # IK waypoints along the approach and the lift
+JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
+SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
+_TCP_CHAIN = tcp_chain()
+PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
+
+
+@dataclass(frozen=True)
+class Timeouts:
+    """Seconds per try of each call (config/orchestrator.yaml); each is capped at the profile's trial timeout."""
+
+    scene: float = 15.0
+    learn_background: float = 15.0
+    detection: float = 5.0
+    policy: float = 10.0
+    plan: float = 10.0
+    arm: float = 30.0
+    gripper: float = 10.0
+
+    def capped(self, cap: float) -> "Timeouts":
+        return Timeouts(**{k: min(v, cap) for k, v in vars(self).items()})
+
+
+class TrialFailed(Exception):
+    """A trial ended early with this GraspTrial.OUTCOME_* and reason."""
+
+    def __init__(self, outcome: int, detail: str) -> None:
+        super().__init__(detail)
+        self.outcome, self.detail = outcome, detail
+
+
+def arm_positions(state: JointState) -> np.ndarray:
+    """The 7 arm joints of a joint state, in ARM_JOINTS order."""
+    names = list(state.name)
+    return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
+
+
+def line_trajectory(waypoints: np.ndarray, speed: float) -> JointTrajectory:
+    """Waypoints of a straight TCP line timed for `speed` m/s of the TCP, slower where a joint would exceed
+    JOINT_SPEED_SHARE of its velocity limit; the first point (t = 0) is where the arm is."""
+    wp = np.asarray(waypoints, dtype=float)
+    tips = np.array([_TCP_CHAIN.pose(q)[0] for q in wp])
+    limits = np.asarray(rd.ARM_VELOCITY) * JOINT_SPEED_SHARE
+    segments = [max(float(np.linalg.norm(b - a)) / speed, float(np.max(np.abs(qb - qa) / limits)), 1e-3)
+                for a, b, qa, qb in zip(tips[:-1], tips[1:], wp[:-1], wp[1:])]
+    times = np.concatenate([[0.0], np.cumsum(segments)])
+    points = [JointTrajectoryPoint(positions=[float(v) for v in q], time_from_start=_duration(float(t)))
+              for t, q in zip(times, wp)]
+    return JointTrajectory(joint_names=list(rd.ARM_JOINTS), points=points)
+
+
+def _duration(t: float) -> Duration:
+    ns = int(round(t * 1e9))
+    return Duration(sec=ns // 10**9, nanosec=ns % 10**9)
+
+
+class GraphExecutor:
+    """Runs planned trials through the graph and publishes their records; call from a worker thread."""
+
+    def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts,
+                 replan_budget: float = 0.0) -> None:
+        self.session, self.replan_budget = session, replan_budget
+        self.log = node.get_logger()
+        self.timeouts = timeouts.capped(profile.trial_timeout_s)
+        self.calls = Caller(profile.trial_timeout_s, profile.retries)
+        self.ik = ArmIK(_TCP_CHAIN)
+        self.sensors = Sensors()
+        group = ReentrantCallbackGroup()
+        images = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        s = self.sensors
+        node.create_subscription(Image, "/head_camera/rgb/image_raw", s.on_rgb, images, callback_group=group)
+        node.create_subscription(Image, "/head_camera/depth_registered/image_raw", s.on_depth, images,
+                                 callback_group=group)
+        node.create_subscription(CameraInfo, "/head_camera/rgb/camera_info", s.on_info, images, callback_group=group)
+        node.create_subscription(Clock, "/clock", s.on_clock, 10, callback_group=group)
+        node.create_subscription(JointState, "/joint_states", s.on_joints, 10, callback_group=group)
+        node.create_subscription(DetectedObjects, "/perception/objects", s.on_detections, 10, callback_group=group)
+        self.scene = node.create_client(SceneCommand, "/sim/scene", callback_group=group)
+        self.learn = node.create_client(Trigger, "/perception/learn_background", callback_group=group)
+        self.policy = node.create_client(GetGraspPolicy, "/policy/get_grasp", callback_group=group)
+        self.load = node.create_client(LoadPolicy, "/policy/load", callback_group=group)
+        self.planner = node.create_client(PlanArm, "/planner/plan", callback_group=group)
+        self.arm = ActionClient(node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory",
+                                callback_group=group)
+        self.gripper = ActionClient(node, GripperCommand, "/gripper_controller/command", callback_group=group)
+        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        self.trials = node.create_publisher(GraspTrial, TRIALS_TOPIC, reliable)
+        self.camera_position, self.camera_rotation = rd.camera_pose()
+
+    # ---- TrialExecutor ------------------------------------------------------------------------------------
+    def use_model(self, checkpoint: Path) -> None:
+        response = self.calls.service(self.load, LoadPolicy.Request(checkpoint=str(Path(checkpoint).resolve())),
+                                      self.timeouts.policy)
+        if not response.success:
+            raise RuntimeError(f"policy_server could not load {checkpoint}: {response.message}")
+
+    def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
+        msg = GraspTrial(session=self.session, trial_id=trial.trial_id, phase=trial.phase, stage=trial.stage,
+                         design_row=trial.design_row, seed=trial.seed, object_id=trial.object_id,
+                         dimension=sampling.stage_dimension if sampling.mode == "cassl_stage" else "")
+        msg.header.frame_id = BASE_FRAME
+        choice = samplers.quasi_random(sampling.values) if sampling.mode == "quasi_random" else records.UNCHOSEN
+        msg.controls, msg.sampling_rules = records.controls_msg(choice), [int(r) for r in choice.rules]
+        msg.object_crop = records.blank_crop()
+        msg.crop_roi.width = msg.crop_roi.height = 1
+        start = time.perf_counter()
+        try:
+            self._trial(trial, sampling, msg)
+            msg.success, msg.outcome = True, GraspTrial.OUTCOME_SUCCESS
+        except TrialFailed as e:
+            msg.outcome, msg.failure_detail = e.outcome, e.detail
+        except NodeTimeout as e:
+            msg.outcome, msg.failure_detail = GraspTrial.OUTCOME_TIMEOUT, str(e)
+        except Exception as e:  # a trial is recorded whatever went wrong
+            self.log.error(f"trial {trial.trial_id}: {traceback.format_exc()}")
+            msg.outcome, msg.failure_detail = GraspTrial.OUTCOME_ERROR, f"{type(e).__name__}: {e}"
+        msg.total_time = time.perf_counter() - start
+        clock = self.sensors.clock
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(clock), int(round((clock % 1) * 1e9)) % 10**9
+        self.trials.publish(msg)
+        return record_from_message(msg)
+
+    # ---- one trial ----------------------------------------------------------------------------------------
+    def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:
+        t = self.timeouts
+        self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
+        if self.sensors.frame_after(self.sensors.clock, t.detection) is None:  # no frame of the old scene is learned
+            raise NodeTimeout(f"no camera image within {t.detection:g} s")
+        learned = self.calls.service(self.learn, Trigger.Request(), t.learn_background)
+        if not learned.success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"perception: {learned.message}")
+        place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=[trial.object_id],
+                                     seed=trial.seed)
+        if trial.placement != "random":
+            place.poses = [records.yaw_pose(*PLACE_CENTRE, canonical_yaw(trial.placement))]
+        placed = self._scene(place)
+        msg.object_pose = placed.poses[0]
+        t_placed, placed_at = self.sensors.clock, time.perf_counter()
+        seen = self.sensors.detection_after(t_placed, t.detection)
+        msg.perception_time = time.perf_counter() - placed_at
+        if seen is None:
+            raise TrialFailed(GraspTrial.OUTCOME_NO_DETECTION, f"no object detected within {t.detection:g} s")
+        detections, rgb, depth = seen
+        obj = max(detections.objects, key=lambda o: o.mask_area)
+        msg.detection = obj
+        msg.object_crop, msg.crop_roi = records.object_crop(rgb, obj.bbox)
+
+        t1 = time.perf_counter()
+        self._controls(trial, sampling, msg, rgb, obj)
+        msg.policy_time = time.perf_counter() - t1
+        c = msg.controls
+        intr = self._intrinsics()
+        poses = grasp_poses_at_pixel(msg.patch_x, msg.patch_y, from_image_msg(depth, "32FC1"), intr,
+                                     self.camera_position, self.camera_rotation, obj.height_pc, obj.table_height,
+                                     c.height, c.alpha, c.beta, c.theta)
+        msg.grasp_pose = records.pose(poses.grasp, poses.quaternion)
+
+        joints = self.sensors.joints
+        if joints is None:
+            raise NodeTimeout("no /joint_states")
+        to_pre = self._plan(joints, poses.pre_grasp, poses.quaternion, detections, msg)
+        q_pre = to_pre.trajectory.points[-1].positions
+        approach = line_waypoints(self.ik, q_pre, poses.approach(LINE_STEPS)[1:], poses.rotation)
+        if approach is None:
+            raise TrialFailed(GraspTrial.OUTCOME_UNREACHABLE, "no IK solution along the approach line")
+        self._move(to_pre.trajectory, False, msg, "to the pre-grasp")
+        stopped = self._move(line_trajectory(approach, APPROACH_SPEED), True, msg, "on approach", True)
+        closed = self._gripper(GripperCommand.Goal(command=GripperCommand.Goal.CLOSE, mode=c.mode, force=c.force), msg)
+        if not (closed.contact or closed.held):
+            raise TrialFailed(GraspTrial.OUTCOME_MISSED, "no finger touches anything after closing")
+        self._move(self._lift(stopped.final_state), False, msg, "while lifting", True)
+        rise = self._object_rise(msg.object_pose.position.z)
+        if rise < LIFT_HEIGHT / 2:
+            raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
+
+    def _scene(self, request: SceneCommand.Request) -> SceneCommand.Response:
+        response = self.calls.service(self.scene, request, self.timeouts.scene)
+        if not response.success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"sim scene: {response.message}")
+        return response
+
+    def _controls(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial, rgb: Image,
+                  obj: DetectedObject) -> None:
+        """Fill controls, rules, patch and model id: the design row at a seeded random patch, or the policy's."""
+        if sampling.mode == "quasi_random":
+            rng = np.random.default_rng(trial.seed)
+            box = obj.bbox
+            msg.patch_x = int(box.x_offset + rng.integers(box.width))
+            msg.patch_y = int(box.y_offset + rng.integers(box.height))
+            return
+        request = GetGraspPolicy.Request(image=rgb, object=obj, mode=POLICY_MODES[sampling.mode],
+                                         stage_dimension=sampling.stage_dimension,
+                                         learned_dimensions=list(sampling.learned), seed=trial.seed)
+        response = self.calls.service(self.policy, request, self.timeouts.policy)
+        if not response.success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"policy: {response.message}")
+        msg.controls, msg.sampling_rules = response.controls, list(response.sampling_rules)
+        msg.patch_x, msg.patch_y, msg.model_id = response.patch_x, response.patch_y, response.model_id
+
+    def _intrinsics(self) -> Intrinsics:
+        info = self.sensors.info
+        if info is None:
+            return Intrinsics()
+        return Intrinsics(info.width, info.height, info.k[0], info.k[4], info.k[2], info.k[5])
+
+    def _plan(self, start: JointState, position, quaternion, obstacles: DetectedObjects,
+              msg: GraspTrial) -> PlanArm.Response:
+        goal = PoseStamped()
+        goal.header.frame_id = BASE_FRAME
+        goal.pose = records.pose(position, quaternion)
+        request = PlanArm.Request(start=start, goal_pose=goal, obstacles=obstacles)
+        t0 = time.perf_counter()
+        response = self.calls.service(self.planner, request, self.timeouts.plan)
+        if response.result == PlanArm.Request.RESULT_NO_PLAN and self.replan_budget > 0:  # out of time, not of ways
+            request.time_budget = self.replan_budget
+            response = self.calls.service(self.planner, request, self.timeouts.plan + self.replan_budget)
+        msg.planning_time += time.perf_counter() - t0
+        if response.result != PlanArm.Request.RESULT_OK:
+            raise TrialFailed(PLAN_OUTCOMES.get(response.result, GraspTrial.OUTCOME_ERROR),
+                              f"planning the pre-grasp: {response.message}")
+        return response
+
+    def _move(self, trajectory: JointTrajectory, guarded: bool, msg: GraspTrial, what: str, blocked_ok: bool = False):
+        """Execute on the arm (stopping on a hand contact when guarded); a tracking error is an error unless
+        the motion may end blocked (the approach on contact, the lift under a load)."""
+        t0 = time.perf_counter()
+        try:
+            result = self.calls.action(self.arm, ExecuteTrajectory.Goal(trajectory=trajectory,
+                                                                         stop_on_contact=guarded), self.timeouts.arm)
+        except Rejected as e:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, str(e)) from None
+        finally:
+            msg.execution_time += time.perf_counter() - t0
+        code = result.error_code
+        if code == ExecuteTrajectory.Goal.ERROR_COLLISION:
+            raise TrialFailed(GraspTrial.OUTCOME_COLLISION, f"{result.message} {what}")
+        if code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY or (
+                code == ExecuteTrajectory.Goal.ERROR_TRACKING and not blocked_ok):
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"arm {what}: {result.message}")
+        return result
+
+    def _lift(self, state: JointState) -> JointTrajectory:
+        """Straight up LIFT_HEIGHT from where the approach stopped (IK along the line), else up by the shoulder."""
+        q_now = arm_positions(state)
+        position, rotation = self.ik.chain.pose(q_now)
+        line = np.linspace(position, position + [0.0, 0.0, LIFT_HEIGHT], LINE_STEPS + 1)[1:]
+        waypoints = line_waypoints(self.ik, q_now, line, rotation)
+        if waypoints is None:
+            q_up = np.array(q_now)
+            q_up[1] -= SHOULDER_LIFT
+            waypoints = np.array([q_now, q_up])
+        return line_trajectory(waypoints, LIFT_SPEED)
+
+    def _object_rise(self, placed_z: float) -> float:
+        """The judge, HOLD_TIME after the lift (as cassl_sim.trial): how far the object rose [m], from the
+        sim's scene (a PLACE of no object answers with the poses of what is there)."""
+        t_end = self.sensors.clock + HOLD_TIME
+        if self.sensors.wait(lambda: self.sensors.clock >= t_end, self.timeouts.scene) is None:
+            raise NodeTimeout(f"no /clock past {t_end:.2f} s")
+        scene = self._scene(SceneCommand.Request(command=SceneCommand.Request.PLACE))
+        return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
+
+    def _gripper(self, goal: GripperCommand.Goal, msg: GraspTrial):
+        t0 = time.perf_counter()
+        try:
+            result = self.calls.action(self.gripper, goal, self.timeouts.gripper)
+        except Rejected as e:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, str(e)) from None
+        finally:
+            msg.execution_time += time.perf_counter() - t0
+        if result.error_code != GripperCommand.Goal.ERROR_NONE:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: {result.message}")
+        return result

@@ -1,0 +1,96 @@
+"""`orchestrator`: runs (or resumes) Algorithm 1 through the graph, then finishes, which stops the graph.
+
+Parameters (config/orchestrator.yaml): run_dir (the run folder; its name is the session), profile (name or
+path), bag_dir (under run_dir), current_bag (the bag the recorder of this launch writes, not read back),
+timeout_* (seconds per try of each call), replan_budget and startup_timeout.
+A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
+Algorithm 1 with a GraphExecutor; the executor keeps spinning the client callbacks meanwhile. When it
+returns, a timer raises NodeFinished(0); on an exception, the error is logged and NodeFinished(1).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+from rclpy.node import Node
+
+from cassl.errors import ConfigError, NodeFinished
+from cassl.experiment.algorithm import Algorithm1
+from cassl.experiment.plan import experiment_plan
+from cassl.experiment.profile import load_profile
+from cassl.orchestrator.bags import done_trials
+from cassl.orchestrator.executor import GraphExecutor, Timeouts
+from cassl.orchestrator.progress import ProgressLines
+from cassl_sim.objects import splits
+
+SPLIT_NAMES = {"A": "set_a", "B": "set_b", "C": "set_c"}  # the profiles' names for the sim's test sets
+
+
+def object_splits() -> dict[str, Sequence[str]]:
+    """The sim's object splits under their own names and the profiles' (train, A, B, C)."""
+    sim = splits()
+    return {**sim, **{short: sim[name] for short, name in SPLIT_NAMES.items()}}
+
+
+class OrchestratorNode(Node):
+    """Drives the experiment; its process exits when the experiment is done (0) or failed (1)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("orchestrator", **kwargs)
+        p = self.declare_parameter
+        self.run_dir = Path(str(p("run_dir", ".").value)).resolve()
+        self.profile = load_profile(str(p("profile", "quick").value))
+        self.bag_dir = self.run_dir / str(p("bag_dir", "bags").value)
+        self.current_bag = str(p("current_bag", "").value)
+        defaults = Timeouts()
+        timeouts = Timeouts(**{k: float(p(f"timeout_{k}", v).value) for k, v in vars(defaults).items()})
+        replan_budget = float(p("replan_budget", 5.0).value)
+        self.startup_timeout = float(p("startup_timeout", 120.0).value)
+        if min(vars(timeouts).values()) <= 0 or self.startup_timeout <= 0 or replan_budget < 0:
+            raise ConfigError("orchestrator: timeout_* and startup_timeout must be > 0, replan_budget >= 0")
+        self.graph = GraphExecutor(self, self.profile, self.run_dir.name, timeouts, replan_budget)
+        self.code: int | None = None
+        self.create_timer(0.2, self._check_finished)
+        self.worker = threading.Thread(target=self._work, name="algorithm1", daemon=True)
+        self.worker.start()
+
+    def _say(self, text: str) -> None:
+        self.get_logger().info(text)
+
+    def _check_finished(self) -> None:
+        if self.code is not None:
+            raise NodeFinished(self.code)
+
+    def _wait_for_graph(self) -> None:
+        e = self.graph
+        waits = {"/sim/scene": e.scene.service_is_ready, "/perception/learn_background": e.learn.service_is_ready,
+                 "/policy/get_grasp": e.policy.service_is_ready, "/policy/load": e.load.service_is_ready,
+                 "/planner/plan": e.planner.service_is_ready, "arm action": e.arm.server_is_ready,
+                 "gripper action": e.gripper.server_is_ready, "/joint_states": lambda: e.sensors.joints is not None,
+                 "camera_info": lambda: e.sensors.info is not None}
+        deadline = time.monotonic() + self.startup_timeout
+        while missing := [name for name, ready in waits.items() if not ready()]:
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"the graph is not up after {self.startup_timeout:g} s: no {', '.join(missing)}")
+            time.sleep(0.1)
+
+    def _work(self) -> None:
+        try:
+            self._wait_for_graph()
+            plan = experiment_plan(self.profile, object_splits)
+            done = done_trials(self.bag_dir, self.run_dir.name, self.current_bag)
+            self._say(f"profile {self.profile.name}: {len(plan)} planned trials, {len(done)} already in the bags "
+                      f"of {self.run_dir}")
+            progress = ProgressLines(self._say, done, len(plan))
+            results = Algorithm1(self.profile, plan, self.run_dir, self.graph, done, progress).run()
+            summary = ", ".join(f"{model} {name} {entry['success_rate']:.0%}" for model, sets in results.items()
+                                for name, entry in sets.items())
+            self._say(f"experiment done: evaluation {summary}")
+            self.code = 0
+        except Exception:
+            self.get_logger().error(f"experiment failed:\n{traceback.format_exc()}")
+            self.code = 1

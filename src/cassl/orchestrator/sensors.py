@@ -1,0 +1,84 @@
+"""What the orchestrator keeps of the robot's streams: recent camera frames by stamp, the sim clock, the
+arm's joint state and the latest detections, each waited on from the worker thread."""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+
+from cassl_msgs.msg import DetectedObjects
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
+
+
+def stamp_of(msg) -> float:
+    """A header's (or a Clock's) time in seconds."""
+    t = msg.clock if isinstance(msg, Clock) else msg.header.stamp
+    return t.sec + t.nanosec * 1e-9
+
+
+class Sensors:
+    """Thread-safe latest values of the subscribed streams; subscription callbacks feed it."""
+
+    def __init__(self) -> None:
+        self._changed = threading.Condition()
+        self.rgb: OrderedDict[float, Image] = OrderedDict()
+        self.depth: OrderedDict[float, Image] = OrderedDict()
+        self.info: CameraInfo | None = None
+        self.clock = 0.0
+        self.joints: JointState | None = None
+        self.detections: DetectedObjects | None = None
+
+    def _keep(self, frames: OrderedDict, msg: Image) -> None:
+        with self._changed:
+            frames[stamp_of(msg)] = msg
+            while len(frames) > KEPT_FRAMES:
+                frames.popitem(last=False)
+            self._changed.notify_all()
+
+    def on_rgb(self, msg: Image) -> None:
+        self._keep(self.rgb, msg)
+
+    def on_depth(self, msg: Image) -> None:
+        self._keep(self.depth, msg)
+
+    def on_info(self, msg: CameraInfo) -> None:
+        self.info = msg
+
+    def on_clock(self, msg: Clock) -> None:
+        with self._changed:
+            self.clock = stamp_of(msg)
+            self._changed.notify_all()
+
+    def on_joints(self, msg: JointState) -> None:
+        with self._changed:
+            self.joints = msg
+            self._changed.notify_all()
+
+    def on_detections(self, msg: DetectedObjects) -> None:
+        with self._changed:
+            self.detections = msg
+            self._changed.notify_all()
+
+    def wait(self, condition, timeout: float):
+        """condition()'s first truthy value within `timeout` seconds, else None."""
+        with self._changed:
+            return self._changed.wait_for(condition, timeout) or None
+
+    def frame_after(self, t: float, timeout: float) -> Image | None:
+        """The first RGB image stamped after sim time t."""
+        return self.wait(lambda: next((m for s, m in self.rgb.items() if s > t), None), timeout)
+
+    def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
+        """The first detections (one object or more) stamped after sim time t, with their RGB and depth images."""
+        def ready():
+            d = self.detections
+            if d is None or not d.objects or stamp_of(d) <= t:
+                return None
+            s = stamp_of(d)
+            if s in self.rgb and s in self.depth:
+                return d, self.rgb[s], self.depth[s]
+            return None
+        return self.wait(ready, timeout)

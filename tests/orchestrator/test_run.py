@@ -1,0 +1,122 @@
+"""`cassl run --profile smoke` through the multi-process graph: killed mid-stage (SIGKILL to the launcher's
+process group), run again to the end, then its bags, indices, curriculum, checkpoints and evaluation.
+
+One run serves both tests: the smoke experiment takes minutes here, and an uninterrupted run would only
+repeat what the resumed one shows (every output is checked after the resume).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from rosbags.highlevel import AnyReader  # noqa: E402
+
+from cassl.bag.typestore import cassl_typestore  # noqa: E402
+from cassl.experiment.plan import CURRICULUM, experiment_plan  # noqa: E402
+from cassl.experiment.profile import load_profile  # noqa: E402
+from cassl.orchestrator.bags import closed_bags  # noqa: E402
+from cassl.orchestrator.node import object_splits  # noqa: E402
+from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
+
+RUN_TIMEOUT = 900  # s for each launch
+KILL_AT = re.compile(r"stage 2 \(\w+\): 1/\d+ trials")  # the first trial of stage 2 is done: kill mid-stage
+
+
+def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "cassl.cli", "run", "--profile", "smoke", "--run-dir", str(run_dir),
+                             "--domain-id", str(domain)], env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def _wait_for_line(process: subprocess.Popen, log: Path, pattern: re.Pattern, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and process.poll() is None:
+        if pattern.search(log.read_text()):
+            return True
+        time.sleep(0.5)
+    return False
+
+
+@pytest.fixture(scope="module")
+def resumed_run(tmp_path_factory):
+    """(run folder, first log, second log, second exit code): killed in stage 2, then run to the end."""
+    root = tmp_path_factory.mktemp("orchestrator")
+    run_dir = root / "smoke"
+    domain, lock = claim_domain_id()
+    env = ros_environment(domain, "LOCALHOST", root / "ros_logs")
+    first_log, second_log = root / "first.log", root / "second.log"
+    try:
+        first = _cassl_run(run_dir, domain, env, first_log)
+        reached = _wait_for_line(first, first_log, KILL_AT, RUN_TIMEOUT)
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+        first.wait(30)
+        assert reached, first_log.read_text()[-3000:]
+        time.sleep(2)  # the nodes die with the launcher (PR_SET_PDEATHSIG)
+        second = _cassl_run(run_dir, domain, env, second_log)
+        try:
+            code = second.wait(RUN_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            os.killpg(second.pid, signal.SIGKILL)
+            code = second.wait(30)
+        yield run_dir, first_log.read_text(), second_log.read_text(), code
+    finally:
+        lock.close()
+
+
+def _trial_ids(bags: list[Path]) -> list[int]:
+    ids = []
+    for bag in bags:  # bag by bag, in recording order
+        with AnyReader([bag], default_typestore=cassl_typestore()) as reader:
+            connections = [c for c in reader.connections if c.topic == "/cassl/trials"]
+            ids += [reader.deserialize(raw, c.msgtype).trial_id for c, _, raw in reader.messages(connections)]
+    return ids
+
+
+def test_run_records_every_trial_and_analyze_reproduces_its_indices(resumed_run, tmp_path):
+    run_dir, _, log, code = resumed_run
+    assert code == 0, log[-4000:]
+    profile = load_profile("smoke")
+    plan = experiment_plan(profile, object_splits)
+    bags = closed_bags(run_dir / "bags")
+    assert _trial_ids(bags) == list(range(len(plan)))  # every trial, in order, none twice
+    online = json.loads((run_dir / "indices.json").read_text())
+    curriculum = json.loads((run_dir / "curriculum.json").read_text())
+    assert sorted(curriculum["order"]) == sorted(online["trials"]["S1"])
+    for stage in range(7):
+        assert (run_dir / "checkpoints" / f"stage_{stage}.pt").is_file()
+    evaluation = json.loads((run_dir / "evaluation.json").read_text())
+    assert set(evaluation) == {"M0", "M6"}
+    out = tmp_path / "offline.json"
+    analyzed = subprocess.run([sys.executable, "-m", "cassl.cli", "analyze", *map(str, bags), "--design-n",
+                               str(profile.sobol_n), "--seed", str(profile.seed), "--out", str(out)],
+                              capture_output=True, text=True, timeout=300)
+    assert analyzed.returncode == 0, analyzed.stderr
+    offline = json.loads(out.read_text())
+    assert {k: offline[k] for k in online["trials"]} == online["trials"]
+    assert offline["curriculum"]["order"] == curriculum["order"]
+
+
+def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
+    run_dir, first, second, code = resumed_run
+    assert code == 0, second[-4000:]
+    assert (run_dir / "bags" / "run-recovered" / "metadata.yaml").is_file()  # the killed recorder's bag
+    done = int(re.search(r"(\d+) already in the bags", second).group(1))
+    profile = load_profile("smoke")
+    plan = experiment_plan(profile, object_splits)
+    stage2 = [t.trial_id for t in plan if t.phase == CURRICULUM and t.stage == 2]
+    assert stage2[0] < done <= stage2[-1]  # it was killed inside stage 2
+    ids = _trial_ids(closed_bags(run_dir / "bags"))
+    assert len(ids) == len(plan) and len(set(ids)) == len(ids)
+    assert "training M1" not in second  # stage 1's model was reused, not trained again
