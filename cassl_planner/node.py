@@ -15,12 +15,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from builtin_interfaces.msg import Duration
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl.errors import ConfigError
+from cassl.ros_time import duration_msg
 from cassl_msgs.srv import PlanArm
 from cassl_planner import requests
 from cassl_planner.chain import quaternion_matrix
@@ -35,11 +35,6 @@ CODES = {requests.OK: PlanArm.Request.RESULT_OK,
          requests.UNREACHABLE: PlanArm.Request.RESULT_UNREACHABLE,
          requests.GOAL_IN_COLLISION: PlanArm.Request.RESULT_GOAL_IN_COLLISION,
          requests.NO_PLAN: PlanArm.Request.RESULT_NO_PLAN}
-
-
-def _duration(t: float) -> Duration:
-    ns = int(round(t * 1e9))
-    return Duration(sec=ns // 10**9, nanosec=ns % 10**9)
 
 
 class PlannerNode(Node):
@@ -105,7 +100,7 @@ class PlannerNode(Node):
             for t, q, qd in zip(result.times, result.positions, result.velocities):
                 traj.points.append(JointTrajectoryPoint(positions=[float(v) for v in q],
                                                         velocities=[float(v) for v in qd],
-                                                        time_from_start=_duration(float(t))))
+                                                        time_from_start=duration_msg(float(t))))
             response.trajectory = traj
         text = f"plan: {result.message} ({result.planning_time:.3f} s)"
         if result.code == requests.OK:

@@ -15,7 +15,6 @@ import threading
 import time
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -26,6 +25,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from cassl.errors import ConfigError
+from cassl.ros_time import time_msg, to_seconds
 from cassl.image_conversion import camera_info_msg, to_image_msg
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.srv import SceneCommand
@@ -41,11 +41,6 @@ TRACKING_TOLERANCE = 0.05  # rad
 VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit
 
 
-def _stamp(t: float) -> Time:
-    ns = int(round(t * 1e9))
-    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
-
-
 def validate_trajectory(names, points) -> tuple[str, tuple[list[float], list[list[float]]] | None]:
     """Check a JointTrajectory's content; return (error message or '', (times, positions in ARM_JOINTS order))."""
     names = list(names)
@@ -56,7 +51,7 @@ def validate_trajectory(names, points) -> tuple[str, tuple[list[float], list[lis
         return "trajectory has no points", None
     times, positions = [], []
     for k, point in enumerate(points):
-        t = point.time_from_start.sec + point.time_from_start.nanosec * 1e-9
+        t = to_seconds(point.time_from_start)
         q = list(point.positions)
         if len(q) != 7:
             return f"point {k} has {len(q)} positions, expected 7", None
@@ -177,7 +172,7 @@ class SimWorldNode(Node):
             now = self.world.time
             self.world.step()
             if now >= next_clock:
-                self.clock_pub.publish(Clock(clock=_stamp(now)))
+                self.clock_pub.publish(Clock(clock=time_msg(now)))
             if now >= next_joints:
                 self._publish_joints(now)
             if now >= next_camera:
@@ -189,11 +184,11 @@ class SimWorldNode(Node):
     def _publish_joints(self, now: float) -> None:
         names, pos, vel, eff = self.world.joint_states()
         msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
-        msg.header.stamp = _stamp(now)
+        msg.header.stamp = time_msg(now)
         self.joint_pub.publish(msg)
 
     def _publish_frame(self, frame, now: float) -> None:
-        stamp = _stamp(now)
+        stamp = time_msg(now)
         self.rgb_pub.publish(to_image_msg(frame.rgb, "rgb8", rd.CAMERA_FRAME, stamp))
         self.depth_pub.publish(to_image_msg(frame.depth, "32FC1", rd.CAMERA_FRAME, stamp))
         intr = self.world.intrinsics
@@ -301,7 +296,7 @@ class SimWorldNode(Node):
             names, pos, vel, eff = self.world.joint_states()
             now = self.world.time
         msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
-        msg.header.stamp = _stamp(now)
+        msg.header.stamp = time_msg(now)
         return msg
 
     # ---- gripper ------------------------------------------------------------------------------------------

@@ -7,7 +7,6 @@ so a recording can be checked frame by frame with pattern_frame(i).
 
 from __future__ import annotations
 
-from builtin_interfaces.msg import Time
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
@@ -15,6 +14,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from cassl.demo.pattern import camera_matrix, pattern_frame
 from cassl.errors import ConfigError, NodeFinished
 from cassl.image_conversion import camera_info_msg, to_image_msg
+from cassl.ros_time import time_msg
 
 
 class PatternCamera(Node):
@@ -48,8 +48,7 @@ class PatternCamera(Node):
             raise NodeFinished(0)
         if self.index == 0 and self.rgb_pub.get_subscription_count() < self.wait_for:
             return
-        t_ns = round(self.index * 1e9 / self.rate)
-        stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+        stamp = time_msg(self.index / self.rate)
         rgb, depth = pattern_frame(self.index, self.width, self.height)
         self.rgb_pub.publish(to_image_msg(rgb, "rgb8", self.frame_id, stamp))
         self.depth_pub.publish(to_image_msg(depth, "32FC1", self.frame_id, stamp))

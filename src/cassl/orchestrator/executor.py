@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -35,6 +34,7 @@ from cassl.image_conversion import from_image_msg
 from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected
 from cassl.orchestrator.sensors import Sensors
+from cassl.ros_time import duration_msg, time_msg
 from cassl_learner import samplers
 from cassl_learner.datasets import TRIALS_TOPIC, TrialRecord, record_from_message
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
@@ -101,14 +101,9 @@ def line_trajectory(waypoints: np.ndarray, speed: float) -> JointTrajectory:
     segments = [max(float(np.linalg.norm(b - a)) / speed, float(np.max(np.abs(qb - qa) / limits)), 1e-3)
                 for a, b, qa, qb in zip(tips[:-1], tips[1:], wp[:-1], wp[1:])]
     times = np.concatenate([[0.0], np.cumsum(segments)])
-    points = [JointTrajectoryPoint(positions=[float(v) for v in q], time_from_start=_duration(float(t)))
+    points = [JointTrajectoryPoint(positions=[float(v) for v in q], time_from_start=duration_msg(float(t)))
               for t, q in zip(times, wp)]
     return JointTrajectory(joint_names=list(rd.ARM_JOINTS), points=points)
-
-
-def _duration(t: float) -> Duration:
-    ns = int(round(t * 1e9))
-    return Duration(sec=ns // 10**9, nanosec=ns % 10**9)
 
 
 class GraphExecutor:
@@ -172,8 +167,7 @@ class GraphExecutor:
             self.log.error(f"trial {trial.trial_id}: {traceback.format_exc()}")
             msg.outcome, msg.failure_detail = GraspTrial.OUTCOME_ERROR, f"{type(e).__name__}: {e}"
         msg.total_time = time.perf_counter() - start
-        clock = self.sensors.clock
-        msg.header.stamp.sec, msg.header.stamp.nanosec = int(clock), int(round((clock % 1) * 1e9)) % 10**9
+        msg.header.stamp = time_msg(self.sensors.clock)
         self.trials.publish(msg)
         return record_from_message(msg)
 

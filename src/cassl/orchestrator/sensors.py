@@ -6,6 +6,7 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 
+from cassl.ros_time import to_seconds
 from cassl_msgs.msg import DetectedObjects
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
@@ -15,8 +16,7 @@ KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
 
 def stamp_of(msg) -> float:
     """A header's (or a Clock's) time in seconds."""
-    t = msg.clock if isinstance(msg, Clock) else msg.header.stamp
-    return t.sec + t.nanosec * 1e-9
+    return to_seconds(msg.clock if isinstance(msg, Clock) else msg.header.stamp)
 
 
 class Sensors:
