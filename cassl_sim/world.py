@@ -232,9 +232,9 @@ class SimWorld:
         return [(c[3], c[9]) for c in self.pb.getContactPoints(bodyA=self.robot, bodyB=other)
                 if c[8] < CONTACT_DISTANCE]
 
-    def touching_contacts(self) -> list[tuple[int, int]]:
-        """(robot link, other body) of every touching contact of the robot with something else."""
-        return [(c[3], c[2]) for c in self.pb.getContactPoints(bodyA=self.robot)
+    def touching_contacts(self) -> list[tuple[int, int, float]]:
+        """(robot link, other body, normal force [N]) of every touching contact of the robot with something else."""
+        return [(c[3], c[2], c[9]) for c in self.pb.getContactPoints(bodyA=self.robot)
                 if c[2] != self.robot and c[8] < CONTACT_DISTANCE]
 
     def held_object(self) -> PlacedObject | None:

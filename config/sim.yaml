@@ -3,6 +3,7 @@
   ros__parameters:
     seed: 0                  # seeds placement draws and depth noise (SceneCommand PLACE re-seeds placement)
     real_time_factor: 1.0    # sim seconds per wall second; 0 = as fast as the machine can
+    fast_forward_motions: false  # as fast as it can while an arm or gripper goal runs (streams then per wall s)
     camera_rate: 15.0        # Hz of sim time, RGB + depth + camera_info
     joint_state_rate: 50.0   # Hz of sim time
     clock_rate: 100.0        # Hz of sim time, /clock

@@ -1,8 +1,12 @@
 """`sim_world`: the PyBullet world as Fetch-like ROS 2 drivers (camera, joint states, arm, gripper, scene, clock).
 
 One simulation thread builds the world (and its EGL context), renders, and advances the physics one 240 Hz
-step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can). Every stamp is sim
-time, published on /clock. Action and service callbacks only set commands and wait on sim time; every
+step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can); with
+`fast_forward_motions`, as fast as it can while an arm or gripper goal runs: then the camera pauses (a
+frame costs more than the motion) and joint states and clock keep their rates per wall second instead of
+per sim second. Placing objects restarts the camera's schedule: the first frame of the new scene follows
+at once. Every stamp is
+sim time, published on /clock. Action and service callbacks only set commands and wait on sim time; every
 PyBullet call runs under one lock.
 Topics, actions and units: see docs/sim.md.
 """
@@ -32,6 +36,7 @@ from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
 from cassl_sim import robot_description as rd
 from cassl_sim.gripper import CLOSE_RATE, validate_command
+from cassl_sim.trial import APPROACH_STOP_FORCE
 from cassl_sim.world import JointPath, SimWorld
 
 GRIPPER_TIMEOUT = 2.5  # s (sim) for a close or open to finish
@@ -39,6 +44,24 @@ SQUEEZE_TIME = 0.15  # s after the fingers stall
 SETTLE_TIME = 0.5  # s the arm may take to reach a trajectory's last point
 TRACKING_TOLERANCE = 0.05  # rad
 VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit
+FEEDBACK_PERIOD = 0.05  # s (wall) between action feedback messages
+
+
+class Schedule:
+    """When a periodic stream is next due: every 1/rate s of sim time, or of wall time while fast-forwarding."""
+
+    def __init__(self, rate: float) -> None:
+        self.period = 1.0 / rate
+        self.next_sim = self.next_wall = -math.inf
+
+    def due(self, sim: float, wall: float, fast: bool) -> bool:
+        return wall >= self.next_wall if fast else sim >= self.next_sim
+
+    def sent(self, sim: float, wall: float) -> None:
+        self.next_sim, self.next_wall = sim + self.period, wall + self.period
+
+    def restart(self) -> None:
+        self.next_sim = self.next_wall = -math.inf
 
 
 def validate_trajectory(names, points) -> tuple[str, tuple[list[float], list[list[float]]] | None]:
@@ -80,6 +103,7 @@ class SimWorldNode(Node):
         self.camera_rate = float(p("camera_rate", 15.0).value)
         self.joint_state_rate = float(p("joint_state_rate", 50.0).value)
         self.clock_rate = float(p("clock_rate", 100.0).value)
+        self.fast_forward_motions = bool(p("fast_forward_motions", False).value)
         self.depth_noise = bool(p("depth_noise", True).value)
         use_egl = bool(p("use_egl", True).value)
         initial = [str(v) for v in p("initial_objects", [""]).value if v]
@@ -90,6 +114,8 @@ class SimWorldNode(Node):
         self.sim_calls: queue.SimpleQueue = queue.SimpleQueue()  # work that must run on the simulation thread
         self.busy_arm = False
         self.busy_gripper = False
+        self.watches: list = []  # (condition, Event) pairs checked after every step (_until)
+        self.placed = False  # objects were placed: the camera's schedule restarts (set on the simulation thread)
         qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
         self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
         self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
@@ -122,29 +148,40 @@ class SimWorldNode(Node):
             for object_id in initial:
                 self.world.place(objects.get(object_id))
         ready.set()
-        next_camera = next_joints = next_clock = 0.0
+        camera = Schedule(self.camera_rate)
+        streams = (camera, Schedule(self.joint_state_rate), Schedule(self.clock_rate))
         wall0, sim0 = time.monotonic(), self.world.time
         while self.running and self.context.ok():
-            self._run_sim_calls()
+            if self._run_sim_calls():  # a placement's settling stepped the physics: pace from here
+                wall0, sim0 = time.monotonic(), self.world.time
+            if self.placed:
+                camera.restart()
+                self.placed = False
+            fast = self.fast_forward_motions and (self.busy_arm or self.busy_gripper)
+            now, wall = self.world.time, time.monotonic()
+            due = [stream.due(now, wall, fast) for stream in streams]
+            due[0] = due[0] and not fast  # no frames while fast-forwarding: rendering costs more than the motion
             try:
-                now = self._tick(next_clock, next_joints, next_camera)
+                self._tick(*due)
             except RCLError:  # the context went down under us (shutdown): stop quietly
                 break
-            if now >= next_clock:
-                next_clock = now + 1.0 / self.clock_rate
-            if now >= next_joints:
-                next_joints = now + 1.0 / self.joint_state_rate
-            if now >= next_camera:
-                next_camera = now + 1.0 / self.camera_rate
-            if self.real_time_factor > 0:
-                ahead = (now - sim0) / self.real_time_factor - (time.monotonic() - wall0)
-                if ahead > 0:
-                    time.sleep(ahead)
-                elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
-                    wall0, sim0 = time.monotonic(), now
+            for stream, was_due in zip(streams, due):
+                if was_due:
+                    stream.sent(now, wall)
+            wall = time.monotonic()
+            if fast or self.real_time_factor == 0:
+                wall0, sim0 = wall, now
+                continue
+            ahead = (now - sim0) / self.real_time_factor - (wall - wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
+                wall0, sim0 = wall, now
 
-    def _run_sim_calls(self) -> None:
-        """Run the queued calls (scene changes): bodies created off this thread never reach the EGL renderer."""
+    def _run_sim_calls(self) -> bool:
+        """Run the queued calls (scene changes): bodies created off this thread never reach the EGL renderer.
+        Returns whether there were any."""
+        ran = not self.sim_calls.empty()
         while not self.sim_calls.empty():
             call, done, outcome = self.sim_calls.get()
             try:
@@ -153,6 +190,7 @@ class SimWorldNode(Node):
             except Exception as exc:  # handed back to the waiting service callback
                 outcome.append(exc)
             done.set()
+        return ran
 
     def _on_sim_thread(self, call):
         """Run `call` on the simulation thread, under the lock; return its result or raise its exception."""
@@ -165,21 +203,21 @@ class SimWorldNode(Node):
             raise outcome[0]
         return outcome[0]
 
-    def _tick(self, next_clock: float, next_joints: float, next_camera: float) -> float:
-        """One physics step and whatever is due; returns the sim time before the step."""
+    def _tick(self, camera: bool, joints: bool, clock: bool) -> None:
+        """Publish what is due (stamped with the sim time before the step), then one physics step."""
         frame = None
         with self.lock:
             now = self.world.time
-            self.world.step()
-            if now >= next_clock:
+            if clock:
                 self.clock_pub.publish(Clock(clock=time_msg(now)))
-            if now >= next_joints:
+            if joints:
                 self._publish_joints(now)
-            if now >= next_camera:
+            if camera:
                 frame = self.world.render(noise=self.depth_noise)
+            self.world.step()
+            self._check_watches()
         if frame is not None:
             self._publish_frame(frame, now)
-        return now
 
     def _publish_joints(self, now: float) -> None:
         names, pos, vel, eff = self.world.joint_states()
@@ -194,13 +232,22 @@ class SimWorldNode(Node):
         intr = self.world.intrinsics
         self.info_pub.publish(camera_info_msg(intr.k(), intr.width, intr.height, rd.CAMERA_FRAME, stamp))
 
-    def _wait_sim(self, until) -> None:
-        """Block (wall clock) until `until()` holds; `until` runs under the lock."""
-        while self.running:
-            with self.lock:
-                if until():
-                    return
-            time.sleep(0.002)
+    def _until(self, condition, while_waiting=lambda: None) -> None:
+        """Block until `condition()` holds, checked on the simulation thread after every physics step (under
+        the lock), so a fast-forwarded motion stops on the step its condition holds; `while_waiting` runs
+        every FEEDBACK_PERIOD s of wall time meanwhile (feedback, cancel requests)."""
+        done = threading.Event()
+        with self.lock:
+            self.watches.append((condition, done))
+        while self.running and not done.wait(FEEDBACK_PERIOD):
+            while_waiting()
+
+    def _check_watches(self) -> None:
+        for watch in list(self.watches):
+            condition, done = watch
+            if condition():
+                self.watches.remove(watch)
+                done.set()
 
     # ---- arm ----------------------------------------------------------------------------------------------
     def _arm_goal(self, _goal) -> GoalResponse:
@@ -230,35 +277,41 @@ class SimWorldNode(Node):
                 result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
                 handle.abort()
                 return result
-            contact, status = False, ""
             hand = self.world.hand_links
+            state = {"contact": False, "status": ""}
+            canceled = threading.Event()
+
+            def moving_on() -> bool:  # on the simulation thread, after each step
+                touches = self.world.touching_contacts()
+                if any(link not in hand for link, _, _ in touches):
+                    state["status"] = "arm hit something"
+                elif touches:
+                    state["contact"] = True
+                    if goal.stop_on_contact and (any(body == self.world.table for _, body, _ in touches)
+                                                 or sum(f for _, _, f in touches) > APPROACH_STOP_FORCE):
+                        state["status"] = "stopped on contact"
+                if canceled.is_set():
+                    state["status"] = "canceled"
+                if state["status"]:
+                    self.world.stop_path()
+                    return True
+                return self.world.path_done()
+
             feedback = ExecuteTrajectory.Feedback()
-            while self.running:
-                with self.lock:
-                    touches = self.world.touching_contacts()
-                    done = self.world.path_done()
-                    progress = min(1.0, (self.world.time - start) / max(path.duration, 1e-9))
-                    if any(link not in hand for link, _ in touches):
-                        status = "arm hit something"
-                    elif touches:
-                        contact = True
-                        if goal.stop_on_contact:
-                            status = "stopped on contact"
-                    if handle.is_cancel_requested:
-                        status = "canceled"
-                    if status:
-                        self.world.stop_path()
-                        break
-                    if done:
-                        break
-                feedback.progress = progress
+
+            def report() -> None:
+                if handle.is_cancel_requested:
+                    canceled.set()
+                feedback.progress = min(1.0, (self.world.time - start) / max(path.duration, 1e-9))
                 handle.publish_feedback(feedback)
-                time.sleep(0.01)
+
+            self._until(moving_on, report)
+            contact, status = state["contact"], state["status"]
             if not status:
                 t_end = self.world.time + SETTLE_TIME
                 target = np.array(positions[-1])
-                self._wait_sim(lambda: self.world.time >= t_end or
-                               np.max(np.abs(np.array(self.world.arm_positions()) - target)) < TRACKING_TOLERANCE / 5)
+                self._until(lambda: self.world.time >= t_end or
+                            np.max(np.abs(np.array(self.world.arm_positions()) - target)) < TRACKING_TOLERANCE / 5)
                 with self.lock:
                     err = float(np.max(np.abs(np.array(self.world.arm_positions()) - target)))
                 if err > TRACKING_TOLERANCE:
@@ -326,21 +379,24 @@ class SimWorldNode(Node):
                     self.world.gripper.open(goal.mode)
             closing = goal.command == GripperCommand.Goal.CLOSE
             open_time = (rd.PROXIMAL_RANGE[1] - rd.PROXIMAL_RANGE[0]) / CLOSE_RATE
+
+            def finished() -> bool:  # on the simulation thread, after each step
+                elapsed = self.world.time - start
+                return elapsed > GRIPPER_TIMEOUT or (
+                    (elapsed > 0.1 and self.world.gripper.stalled()) if closing else elapsed > min(open_time, 1.0))
+
             feedback = GripperCommand.Feedback()
-            while self.running:
+
+            def report() -> None:
                 with self.lock:
-                    elapsed = self.world.time - start
-                    finished = elapsed > GRIPPER_TIMEOUT or (
-                        (elapsed > 0.1 and self.world.gripper.stalled()) if closing else elapsed > min(open_time, 1.0))
                     feedback.finger_positions = self.world.gripper.positions()
                     feedback.contact = bool(self.world.gripper.touching())
                 handle.publish_feedback(feedback)
-                if finished:
-                    break
-                time.sleep(0.01)
+
+            self._until(finished, report)
             if closing:
                 t_end = self.world.time + SQUEEZE_TIME
-                self._wait_sim(lambda: self.world.time >= t_end)
+                self._until(lambda: self.world.time >= t_end)
             with self.lock:
                 result.finger_positions = self.world.gripper.positions()
                 result.contact = bool(self.world.gripper.touching())
@@ -397,6 +453,7 @@ class SimWorldNode(Node):
                 self.world.place(spec, pose.position.x, pose.position.y, orientation=(o.x, o.y, o.z, o.w))
             else:
                 self.world.place(spec)
+        self.placed = bool(specs)
 
     def destroy_node(self) -> None:
         self.running = False

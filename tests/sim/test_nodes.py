@@ -187,3 +187,61 @@ def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, 
     assert spin_until(ros_node, lambda: len(frames) >= 3, 40)
     changed = (np.abs(from_image_msg(frames[-1]).astype(int) - empty).sum(axis=-1) > 30).sum()
     assert changed > 500, f"the placed object changed only {changed} pixels"
+
+
+def _box_grasp_joints():
+    """Joint positions 12 cm above and at the table (h_G = 0) over a 5 cm box at (0.63, 0), hand down."""
+    from cassl_sim import grasp_pose
+    from cassl_sim.world import TABLE_HEIGHT, SimWorld
+
+    ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process
+    try:
+        position, quat = grasp_pose.grasp_pose(0.63, 0.0, TABLE_HEIGHT + 0.05, TABLE_HEIGHT, 0.0, 0.0, 0.0, 0.0)
+        q_low = ik_world.ik(position, quat)
+        q_pre = ik_world.ik(position + [0, 0, 0.12], quat, seed_q=q_low)
+    finally:
+        ik_world.close()
+    return q_pre, q_low
+
+
+def _place_box(ros_node, spin_until, scene):
+    from geometry_msgs.msg import Pose
+
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
+    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE,
+                                                   object_ids=["box_05x05x05"], poses=[pose]))
+    assert spin_until(ros_node, future.done, 20) and future.result().success
+
+
+def test_fast_forwarded_guarded_approach_stops_on_the_box_and_pauses_the_camera(start_node, ros_node, spin_until):
+    start_node("sim_world", CONFIG, parameters={"fast_forward_motions": True, "camera_rate": 5.0})
+    frames: list[float] = []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", lambda m: frames.append(_t(m.header.stamp)), 50)
+    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert arm.wait_for_server(timeout_sec=30) and scene.wait_for_service(timeout_sec=10)
+    _place_box(ros_node, spin_until, scene)
+    q_pre, q_low = _box_grasp_joints()
+    to_pre = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(3.0, q_pre)])))
+    assert to_pre.error_code == ExecuteTrajectory.Goal.ERROR_NONE, to_pre.message
+    end_of_first = _t(to_pre.final_state.header.stamp)
+    down = ExecuteTrajectory.Goal(trajectory=_trajectory([(0.0, q_pre), (1.0, q_low)]), stop_on_contact=True)
+    stopped = _call_action(ros_node, spin_until, arm, down)
+    assert stopped.error_code == ExecuteTrajectory.Goal.ERROR_NONE and stopped.message == "stopped on contact"
+    assert stopped.contact
+    # the 3 s move ended at least 3 s after its start; no frame is stamped inside it (5 Hz would give ~15)
+    assert spin_until(ros_node, lambda: any(t > end_of_first for t in frames), 20)
+    inside = [t for t in frames if end_of_first - 3.0 < t < end_of_first]
+    assert not inside, inside
+
+
+def test_placing_an_object_restarts_the_camera_schedule(start_node, ros_node, spin_until):
+    start_node("sim_world", CONFIG, parameters={"camera_rate": 0.1})  # a frame every 10 s of sim time
+    frames: list[float] = []
+    ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", lambda m: frames.append(_t(m.header.stamp)), 5)
+    scene = ros_node.create_client(SceneCommand, "/sim/scene")
+    assert scene.wait_for_service(timeout_sec=30) and spin_until(ros_node, lambda: len(frames) >= 1, 30)
+    _place_box(ros_node, spin_until, scene)
+    assert spin_until(ros_node, lambda: len(frames) >= 2, 20)
+    assert frames[1] - frames[0] < 5.0, frames  # the next frame of the old schedule was 10 s after the first
