@@ -1,8 +1,9 @@
 """Trial records and training sets: from memory or from rosbag2 bags of cassl_msgs/GraspTrial.
 
-A trial trains the policy when its grasp was executed (success, missed, slipped, collision); trials
-that never reached the object (unreachable, plan failed, no detection, timeout, error) do not, and
-count as not executed in the sensitivity outcomes (NaN).
+A trial is labelled when its outcome is a property of its controls: success (label 1), or missed,
+slipped, collision or unreachable (no IK solution for the grasp the controls describe; label 0).
+Labelled trials train the policy and give the sensitivity outcomes; the others (plan failed, no
+detection, timeout, error) say nothing about the controls and are left out (NaN in the outcomes).
 """
 from __future__ import annotations
 
@@ -23,8 +24,10 @@ from .patches import Box, extract_patch, patch_side
 
 TRIALS_TOPIC = "/cassl/trials"
 BIN_NONE = -1
-OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION = 0, 1, 2, 3
-EXECUTED_OUTCOMES = frozenset({OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION})
+OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION, OUTCOME_UNREACHABLE = 0, 1, 2, 3, 4
+LABELLED_OUTCOMES = frozenset(
+    {OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION, OUTCOME_UNREACHABLE}
+)
 
 
 class DatasetError(ValueError):
@@ -57,8 +60,8 @@ class TrialRecord:
         return self.session, self.trial_id
 
     @property
-    def executed(self) -> bool:
-        return self.outcome in EXECUTED_OUTCOMES
+    def labelled(self) -> bool:
+        return self.outcome in LABELLED_OUTCOMES
 
     def same_as(self, other: "TrialRecord") -> bool:
         """Field-by-field equality, arrays included."""
@@ -119,7 +122,7 @@ def load_bags(
 
 
 def design_outcomes(records: Iterable[TrialRecord], rows: int) -> np.ndarray:
-    """Outcome per design row for sensitivity analysis: 1/0 if executed, NaN if missing or not executed."""
+    """Outcome per design row for sensitivity analysis: 1/0 if labelled, NaN if missing or not labelled."""
     y = np.full(rows, np.nan)
     seen: set[int] = set()
     for r in records:
@@ -130,7 +133,7 @@ def design_outcomes(records: Iterable[TrialRecord], rows: int) -> np.ndarray:
         if r.design_row in seen:
             raise DatasetError(f"design row {r.design_row} has more than one trial")
         seen.add(r.design_row)
-        if r.executed:
+        if r.labelled:
             y[r.design_row] = float(r.success)
     return y
 
@@ -175,19 +178,19 @@ def concatenate(datasets: Sequence[TrialDataset]) -> TrialDataset:
 
 
 def build_dataset(records: Iterable[TrialRecord], input_size: int, patch_scale: float = 1.0) -> TrialDataset:
-    """The executed trials' patches (cut from each crop around the applied patch centre) and labels."""
-    executed = [r for r in records if r.executed]
-    if not executed:
-        raise DatasetError("no executed trials to train on")
+    """The labelled trials' patches (cut from each crop around the applied patch centre) and labels."""
+    labelled = [r for r in records if r.labelled]
+    if not labelled:
+        raise DatasetError("no labelled trials to train on")
     images = np.stack([
         extract_patch(r.crop, (r.patch[0] - r.crop_roi[0], r.patch[1] - r.crop_roi[1]),
                       patch_side(r.bbox, patch_scale), input_size)
-        for r in executed
+        for r in labelled
     ])
     return TrialDataset(
         images=images,
-        bins=np.stack([r.bins for r in executed]).astype(np.int64),
-        success=np.array([r.success for r in executed], dtype=np.float32),
-        objects=np.array([r.object_id for r in executed]),
-        stages=np.array([r.stage for r in executed], dtype=np.int64),
+        bins=np.stack([r.bins for r in labelled]).astype(np.int64),
+        success=np.array([r.success for r in labelled], dtype=np.float32),
+        objects=np.array([r.object_id for r in labelled]),
+        stages=np.array([r.stage for r in labelled], dtype=np.int64),
     )

@@ -3,10 +3,10 @@
 Outcomes come either from the trials (the paper's method) or from a surrogate: any callable mapping a
 design matrix (rows, 6) to success probabilities, evaluated on a fresh dense design.
 
-Unexecuted trials (unreachable, crashed, ...) are given as NaN outcomes. The Saltelli estimators pair
-the rows of one base sample (2D+2 rows: A, B and the D+D cross rows), so a base sample with any NaN
-row is dropped whole; the remaining base samples keep their design order and SALib sees n' complete
-blocks. The dropped base samples are reported in `Indices.dropped`.
+Unlabelled trials (plan failed, timed out, crashed, ...) are given as NaN outcomes. The Saltelli
+estimators pair the rows of one base sample (2D+2 rows: A, B and the D+D cross rows), so a base sample
+with any NaN row is dropped whole; the remaining base samples keep their design order and SALib sees n'
+complete blocks. The dropped base samples are reported in `Indices.dropped`.
 """
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def analyze(
     conf_level: float = 0.95,
     seed: int = 0,
 ) -> Indices:
-    """Sobol indices of outcomes[r] (1/0/probability, NaN = not executed) for design row r."""
+    """Sobol indices of outcomes[r] (1/0/probability, NaN = not labelled) for design row r."""
     y = np.asarray(outcomes, dtype=float).ravel()
     if len(y) != len(design):
         raise SensitivityError(f"{len(y)} outcomes for a design of {len(design)} rows")
@@ -89,7 +89,7 @@ def analyze(
     kept = blocks[complete]
     dropped = tuple(int(i) for i in np.flatnonzero(~complete))
     if len(kept) < 2:
-        raise SensitivityError(f"only {len(kept)} of {design.n} base samples were fully executed; need 2")
+        raise SensitivityError(f"only {len(kept)} of {design.n} base samples were fully labelled; need 2")
     _check_variance(kept)
     res = sobol_analyze.analyze(
         salib_problem(), kept.ravel(), calc_second_order=design.calc_second_order,
@@ -131,7 +131,7 @@ def _check_variance(blocks: np.ndarray) -> None:
     y = blocks.ravel()
     if np.ptp(y) == 0:
         word = {1.0: "succeeded", 0.0: "failed"}.get(float(y[0]), f"had outcome {y[0]}")
-        raise SensitivityError(f"all {len(y)} executed trials {word}: the outcomes have no variance")
+        raise SensitivityError(f"all {len(y)} labelled trials {word}: the outcomes have no variance")
     ab = np.concatenate([blocks[:, 0], blocks[:, -1]])
     if np.ptp(ab) == 0:
         raise SensitivityError("the A and B rows of the design all have the same outcome: no variance to split")

@@ -35,7 +35,7 @@ class LogisticSurrogate:
 
 
 def fit_surrogate(values: np.ndarray, success: np.ndarray, l2: float = 1e-3) -> LogisticSurrogate:
-    """Fit to trials (values (n, 6), success (n,) 0/1; NaN outcomes, i.e. unexecuted, are ignored)."""
+    """Fit to trials (values (n, 6), success (n,) 0/1; NaN outcomes, i.e. unlabelled, are ignored)."""
     success = np.asarray(success, dtype=float)
     keep = np.isfinite(success)
     if len(np.unique(success[keep])) < 2:

@@ -1,6 +1,6 @@
 # The graph's smoke test (tests/orchestrator): every step of Algorithm 1 through the node graph in 88 trials,
 # 5-8 minutes on the 2-core machine (tiny, 112 trials, is what the ROS-free tests use).
-# sobol_n 4: SALib needs 2 base samples whose 14 trials all executed; one unreachable trial drops its sample.
+# sobol_n 4: SALib needs 2 base samples whose 14 trials all labelled; one plan failure drops its sample.
 name: smoke
 seed: 0
 sensitivity: {sobol_n: 4, source: trials}      # 56 quasi-random trials

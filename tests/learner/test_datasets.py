@@ -8,8 +8,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from cassl.bag.typestore import cassl_typestore
 from cassl_learner.datasets import (
-    TRIALS_TOPIC, DatasetError, TrialDataset, build_dataset, concatenate, deduplicate, design_outcomes, load_bags,
-    record_from_message,
+    LABELLED_OUTCOMES, TRIALS_TOPIC, DatasetError, TrialDataset, build_dataset, concatenate, deduplicate,
+    design_outcomes, load_bags, record_from_message,
 )
 
 MSG = Path(__file__).resolve().parents[2] / "cassl_msgs" / "msg" / "GraspTrial.msg"
@@ -50,7 +50,7 @@ def write_bag(path, messages, store):
 def test_record_from_message():
     store = cassl_typestore()
     r = record_from_message(trial(store, trial_id=4))
-    assert r.key == ("s1", 4) and r.object_id == "obj1" and r.executed
+    assert r.key == ("s1", 4) and r.object_id == "obj1" and r.labelled
     np.testing.assert_array_equal(r.crop, CROP)
     assert r.crop_roi == (100, 200, 50, 40) and r.bbox == (110, 210, 30, 20) and r.patch == (125, 220)
     np.testing.assert_array_equal(r.bins, [11, 5, 5, 2, 1, 6])  # BIN_NONE filled from the values
@@ -101,16 +101,27 @@ def test_conflicting_duplicates(tmp_path):
         load_bags([tmp_path / "a", tmp_path / "b"])
 
 
-def test_design_outcomes_mark_unexecuted_rows():
+def test_design_outcomes_mark_unlabelled_rows():
     store = cassl_typestore()
     records = [record_from_message(trial(store, trial_id=i, design_row=i, success=i == 1, outcome=o))
-               for i, o in enumerate([1, 0, 4, 3])]
+               for i, o in enumerate([1, 0, 7, 3])]
     y = design_outcomes(records, 6)
-    np.testing.assert_array_equal(y, [0.0, 1.0, np.nan, 0.0, np.nan, np.nan])  # 2 unreachable, 4-5 missing
+    np.testing.assert_array_equal(y, [0.0, 1.0, np.nan, 0.0, np.nan, np.nan])  # 2 timed out, 4-5 missing
     with pytest.raises(DatasetError, match="design row 1 has more than one trial"):
         design_outcomes(records + records[1:2], 6)
-    outcome_codes = dict(re.findall(r"uint8 OUTCOME_(\w+)=(\d+)", MSG.read_text()))
-    assert {k for k, v in outcome_codes.items() if int(v) < 4} == {"SUCCESS", "MISSED", "SLIPPED", "COLLISION"}
+    codes = {k: int(v) for k, v in re.findall(r"uint8 OUTCOME_(\w+)=(\d+)", MSG.read_text())}
+    assert LABELLED_OUTCOMES == {codes[k] for k in ("SUCCESS", "MISSED", "SLIPPED", "COLLISION", "UNREACHABLE")}
+
+
+def test_unreachable_trials_are_labelled_failures():
+    store = cassl_typestore()
+    records = [record_from_message(trial(store, trial_id=i, design_row=i, success=i == 0, outcome=o))
+               for i, o in enumerate([0, 4, 5])]  # success, unreachable, plan failed
+    assert [r.labelled for r in records] == [True, True, False]
+    np.testing.assert_array_equal(design_outcomes(records, 3), [1.0, 0.0, np.nan])
+    data = build_dataset(records, input_size=32)
+    assert data.objects.tolist() == ["obj0", "obj1"]
+    np.testing.assert_array_equal(data.success, [1.0, 0.0])
 
 
 def test_build_dataset():
@@ -124,5 +135,5 @@ def test_build_dataset():
     assert data.digest() == build_dataset(records, input_size=32).digest() != data.subset(np.arange(3)).digest()
     both = concatenate([data, data])
     assert isinstance(both, TrialDataset) and len(both) == 8
-    with pytest.raises(DatasetError, match="no executed trials"):
-        build_dataset([r for r in records if not r.executed], input_size=32)
+    with pytest.raises(DatasetError, match="no labelled trials"):
+        build_dataset([r for r in records if not r.labelled], input_size=32)

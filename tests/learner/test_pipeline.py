@@ -18,9 +18,9 @@ BOX = (60, 40, 40, 40)
 
 
 def grasp(trial_id, stage, choice, centre, rng, design_row=-1):
-    """A simulated trial: success likelier at height bins 3-4; design rows 5 and 19 are unreachable."""
+    """A simulated trial: success likelier at height bins 3-4; design rows 5 and 19 run out of planning time."""
     success = bool(rng.random() < (0.6 if choice.bins[3] >= 3 else 0.1))
-    outcome = 4 if design_row in (5, 19) else (0 if success else 1)
+    outcome = 5 if design_row in (5, 19) else (0 if success else 1)
     return TrialRecord(trial_id, "s", 1 if stage else 0, stage, design_row, f"obj{trial_id % 4}",
                        SCENE[20:100, 40:120].copy(), (40, 20, 80, 80), BOX, centre, choice.bins, choice.values,
                        choice.rules, success and outcome == 0, outcome)
@@ -31,7 +31,7 @@ def test_cassl_in_miniature(tmp_path):
     design = sobol_design(16, seed=1)
     records = [grasp(r, 0, quasi_random(v), (80, 60), rng, design_row=r) for r, v in enumerate(design.values)]
     indices = analyze(design, design_outcomes(records, len(design)), seed=1)
-    assert indices.dropped == (0, 1) and indices.n == 14  # base samples with an unreachable row are left out
+    assert indices.dropped == (0, 1) and indices.n == 14  # base samples with a plan failure are left out
     curriculum = rank(indices)
     assert sorted(curriculum.order) == sorted(NAMES)
 

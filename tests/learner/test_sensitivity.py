@@ -52,7 +52,7 @@ def test_additive(design):
     assert np.all(np.abs(ix.s2[np.triu_indices(6, 1)]) <= ix.s2_conf[np.triu_indices(6, 1)] + 1e-9)
 
 
-def test_unexecuted_rows_drop_their_base_sample():
+def test_unlabelled_rows_drop_their_base_sample():
     design = sobol_design(64, seed=2)
     y = unit(design.values) @ np.arange(1.0, 7.0)
     holed = y.copy()
@@ -68,7 +68,7 @@ def test_unexecuted_rows_drop_their_base_sample():
 @pytest.mark.parametrize("value, word", [(1.0, "succeeded"), (0.0, "failed")])
 def test_constant_outcomes_are_an_error(value, word):
     design = sobol_design(8, seed=0)
-    with pytest.raises(SensitivityError, match=f"all 112 executed trials {word}"):
+    with pytest.raises(SensitivityError, match=f"all 112 labelled trials {word}"):
         analyze(design, np.full(len(design), value))
 
 

@@ -13,8 +13,8 @@ from cassl_learner.design import sobol_design
 from cassl_learner.sensitivity import analyze
 
 N = 16  # base samples: 224 design rows
-UNREACHABLE = {3, 40}  # design rows whose trial was not executed: base samples 0 and 2 drop
-OUTCOME_UNREACHABLE = 4
+PLAN_FAILED = {3, 40}  # design rows whose trial is not labelled: base samples 0 and 2 drop
+OUTCOME_PLAN_FAILED = 5
 
 
 def success_probability(values: np.ndarray) -> float:
@@ -31,7 +31,7 @@ def batch(tmp_path_factory):
     trials, outcomes = [], np.full(len(design), np.nan)
     for row, values in enumerate(design.values):
         success = bool(rng.random() < success_probability(values))
-        outcome = OUTCOME_UNREACHABLE if row in UNREACHABLE else None
+        outcome = OUTCOME_PLAN_FAILED if row in PLAN_FAILED else None
         success = success and outcome is None
         trials.append(trial_message("s1", row, values, success, outcome, design_row=row))
         if outcome is None:
@@ -51,7 +51,7 @@ def test_analyze_equals_the_learner_on_the_same_data(batch, tmp_path, capsys):
     expected = analyze(design, outcomes, seed=0)
     report = json.loads(out.read_text())
     assert report["source"] == "trials" and report["design_n"] == N and report["trials"] == len(design)
-    assert report["executed"] == len(design) - len(UNREACHABLE) and expected.dropped == (0, 2)
+    assert report["labelled"] == len(design) - len(PLAN_FAILED) and expected.dropped == (0, 2)
     assert {k: report[k] for k in expected.to_dict()} == expected.to_dict()
     curriculum = rank(expected)
     assert report["curriculum"]["order"] == list(curriculum.order)
@@ -107,7 +107,7 @@ def bad_bags(tmp_path):
         (unclosed, f"{unclosed} was not closed (its recorder was killed): run `cassl bag recover {unclosed}`"),
         (corrupt, f"cannot read {corrupt}"),
         (later, "no sensitivity trials (phase PHASE_SENSITIVITY with a design row) in the bags"),
-        (lucky, "all 28 executed trials succeeded: the outcomes have no variance"),
+        (lucky, "all 28 labelled trials succeeded: the outcomes have no variance"),
     ]
 
 

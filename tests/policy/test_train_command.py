@@ -37,7 +37,7 @@ def test_train_writes_a_checkpoint_and_learns_the_cue(bags, tmp_path, capsys):
     assert main(["train", str(bags / "stage0"), str(bags / "stage1"), "--out", str(out), "--input-size", "32",
                  "--epochs", "6", "--lr", "1e-3", "--stage", "0", "--order", ",".join(ORDER)]) == 0
     printed = capsys.readouterr().out
-    assert "training stage 0 on 160 executed trials of 5 objects" in printed
+    assert "training stage 0 on 160 labelled trials of 5 objects" in printed
     epochs = re.findall(r"epoch (\d)/6: train loss [\d.]+, val loss [\d.]+, val accuracy ([\d.]+)", printed)
     assert [int(e) for e, _ in epochs] == list(range(1, 7))
     assert float(epochs[-1][1]) > 0.85, printed
@@ -51,7 +51,7 @@ def test_fine_tuning_the_next_stage(bags, tmp_path, capsys):
     assert main(["train", str(bags / "stage0"), str(bags / "stage1"), "--out", str(second), "--init", str(first),
                  "--epochs", "1"]) == 0
     printed = capsys.readouterr().out
-    assert "training stage 1 on 220 executed trials" in printed and "60 of the newest stage 1" in printed
+    assert "training stage 1 on 220 labelled trials" in printed and "60 of the newest stage 1" in printed
     assert f"fine-tuning {first}" in printed
     tuned = load_checkpoint(second)
     assert tuned.stage == 1 and tuned.train.network == NetworkConfig("compact", 32) and tuned.curriculum == ()
@@ -66,10 +66,10 @@ def test_bad_input(bags, tmp_path, capsys):
     lucky = tmp_path / "lucky"
     write_trials(lucky, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], True) for i in range(10)])
     failed = tmp_path / "failed"
-    write_trials(failed, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], False, outcome=4) for i in range(10)])
+    write_trials(failed, [trial_message("s", i, [0, 0, 0, 0.5, 1, 30], False, outcome=7) for i in range(10)])
     cases = [
         ([str(lucky)], "all 10 training trials succeeded: nothing to learn from"),
-        ([str(failed)], "no executed trials to train on"),
+        ([str(failed)], "no labelled trials to train on"),
         ([str(tmp_path / "nothing")], "no such bag"),
         ([str(bags / "stage0"), "--init", str(tmp_path / "none.pt")], "no such checkpoint"),
         ([str(bags / "stage0"), "--order", "theta,alpha"], "a fixed order must name each of"),

@@ -1,7 +1,7 @@
 """Sensitivity indices and curriculum from the trial records in bags: `cassl analyze BAGS... [--out FILE]`.
 
 Takes the trials of phase PHASE_SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
-puts their outcomes in design order (not executed or missing rows count as NaN: their base samples are
+puts their outcomes in design order (not labelled or missing rows count as NaN: their base samples are
 dropped), runs SALib's Sobol analysis (S1, ST, S2 with 95% bootstrap half-widths) and ranks the controls
 by Eqn. 2. With --surrogate it also fits a logistic surrogate to the same trials, analyses its predicted
 success over a dense design, prints both side by side and ranks by the surrogate's indices. The JSON
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
 
     trials = sensitivity_trials(load_trials(args.bags), args.session)
     design, outcomes = trial_design(trials, args.design_n)
-    executed = outcomes[np.isfinite(outcomes)]
+    labelled = outcomes[np.isfinite(outcomes)]
     try:
         indices = analyze(design, outcomes, seed=args.seed)
         surrogate = (surrogate_indices(fit_surrogate(design.values, outcomes), args.surrogate_n, args.seed)
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as e:  # SensitivityError (no variance, too few complete base samples), or no surrogate fit
         raise ConfigError(str(e)) from None
     print(f"{len(trials)} sensitivity trials of session {trials[0].session!r}: design of {design.n} base samples "
-          f"({len(design)} rows), {len(executed)} executed, success rate {executed.mean():.1%}")
+          f"({len(design)} rows), {len(labelled)} labelled, success rate {labelled.mean():.1%}")
     print(f"{indices.n} complete base samples" + (f", dropped {list(indices.dropped)}" if indices.dropped else ""))
     print(indices_table(indices, "trials"))
     chosen = indices
@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         report = {"source": "surrogate" if surrogate is not None else "trials", **chosen.to_dict(),
                   "curriculum": curriculum_dict(curriculum), "session": trials[0].session,
                   "bags": [str(b) for b in args.bags], "design_n": design.n, "trials": len(trials),
-                  "executed": len(executed), "success_rate": float(executed.mean()), "seed": args.seed}
+                  "labelled": len(labelled), "success_rate": float(labelled.mean()), "seed": args.seed}
         if surrogate is not None:
             report.update(trial_indices=indices.to_dict(), comparison=compare(indices, surrogate))
         args.out.parent.mkdir(parents=True, exist_ok=True)

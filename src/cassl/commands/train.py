@@ -1,6 +1,6 @@
 """Train a policy checkpoint on the trial records in bags: `cassl train BAGS... --out model.pt`.
 
-Trains on every executed trial of /cassl/trials except evaluation trials (phase PHASE_EVALUATION), of
+Trains on every labelled trial of /cassl/trials except evaluation trials (phase PHASE_EVALUATION), of
 stages 0..K (--stage K; default: the highest stage in the bags), with the newest stage's trials drawn
 2.5x as often as older ones (paper section IV). --init fine-tunes a previous checkpoint (its network is
 kept); otherwise a new network (--trunk, --input-size) starts from scratch. Validation is split by
@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
                          device=args.device)
     try:
         data = build_dataset(records, network.input_size)
-        print(f"training stage {stage} on {len(data)} executed trials of {len(set(data.objects))} objects "
+        print(f"training stage {stage} on {len(data)} labelled trials of {len(set(data.objects))} objects "
               f"(success rate {data.success.mean():.1%}, {int((data.stages == data.stages.max()).sum())} of the "
               f"newest stage {data.stages.max()}): {network.trunk} {network.input_size} px, {args.epochs} epochs"
               + (f", fine-tuning {args.init}" if args.init else ""), flush=True)
