@@ -1,0 +1,59 @@
+"""Report on a run folder of `cassl run`: `cassl report RUN_DIR [--out DIR]`.
+
+Reads the trial records (/cassl/trials) of the run's closed bags and its indices.json, curriculum.json
+and evaluation.json, and writes into RUN_DIR/report/ (or --out): report.md (profile and session, trials
+by phase and outcome, success rate per curriculum stage, sensitivity indices S1/ST with their 95%
+half-widths, the curriculum order step by step, success rate per model and evaluation set, mean time of
+each trial step and trials per minute), report.json (the same numbers) and the figures
+learning_curve.png, outcomes.png, sensitivity.png and evaluation.png. A partial run is reported as far
+as it goes: a missing JSON file or unclosed bag is a warning and the report says what is missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from cassl.errors import ConfigError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", type=Path, metavar="RUN_DIR",
+                        help="run folder (holding bags/ and the run's JSON results)")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the report (default RUN_DIR/report)")
+
+
+def run(args: argparse.Namespace) -> int:
+    write_report(args.run_dir, args.out)
+    return 0
+
+
+def write_report(run_dir: Path, out: Path | None = None) -> None:
+    """Write the report of `run_dir` into `out` (default RUN_DIR/report) and print what was written."""
+    from cassl.report.figures import write_figures
+    from cassl.report.markdown import render
+    from cassl.report.run_folder import RESULTS, read_run_folder
+    from cassl.report.summary import build_summary
+
+    folder = read_run_folder(run_dir)
+    for warning in folder.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    for name in folder.missing:
+        print(f"warning: {run_dir / f'{name}.json'} missing: {RESULTS[name]}", file=sys.stderr)
+    summary = build_summary(folder)
+    out = out or run_dir / "report"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        figures = write_figures(summary, folder.trials, out)
+        (out / "report.json").write_text(json.dumps(summary, indent=2) + "\n")
+        (out / "report.md").write_text(render(summary, [f.name for f in figures]))
+    except OSError as e:
+        raise ConfigError(f"cannot write the report to {out}: {e}") from None
+    for path in [out / "report.md", out / "report.json", *figures]:
+        print(f"wrote {path}")
+    stages = ", ".join(f"{r['stage']} {r['success_rate']:.0%}" for r in summary["stages"])
+    missing = f"; missing {', '.join(f'{m}.json' for m in folder.missing)}" if folder.missing else ""
+    print(f"{summary['trials']} trials of session {', '.join(summary['sessions'])} "
+          f"(profile {summary['profile'] or 'unknown'}); success per stage: {stages or 'none'}{missing}")
