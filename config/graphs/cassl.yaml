@@ -7,7 +7,7 @@ nodes:
   - name: sim_world
     node: sim_world
     params: ../sim.yaml
-    parameters: {real_time_factor: 0.0, camera_rate: 5.0}
+    parameters: {real_time_factor: 1.0, fast_forward_motions: true, camera_rate: 2.0}
   - name: perception
     node: perception
     params: ../perception.yaml

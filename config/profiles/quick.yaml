@@ -1,12 +1,13 @@
-# The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU in about 20 minutes.
+# The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU in about 20 minutes
+# (928 trials through the graph at 60-70 a minute, plus seven short trainings).
 name: quick
 seed: 0
-sensitivity: {sobol_n: 16, source: trials}     # 224 quasi-random trials
+sensitivity: {sobol_n: 32, source: trials}     # 448 quasi-random trials (Saltelli, 14 per base sample)
 curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
-training: {trunk: compact, input_size: 64, epochs: 8, batch_size: 64, lr: 1.0e-3, new_weight: 2.5}
+training: {trunk: compact, input_size: 64, epochs: 10, batch_size: 64, lr: 1.0e-3, new_weight: 2.5}
 policy: {n_patches: 150}
 objects: {train: train}
-evaluation:
-  A: {split: A, trials_per_object: 2, placement: random}
-  B: {split: B, trials_per_object: 2, placement: random}
+evaluation:                                    # M0 and M6, on seen (A) and novel (B) objects
+  A: {split: A, trials_per_object: 3, placement: random}
+  B: {split: B, trials_per_object: 3, placement: random}
 trial: {timeout_s: 30, retries: 2}

@@ -11,6 +11,8 @@ from cassl.errors import ConfigError
 
 COMMANDS = {
     "run": ("cassl.commands.run", "run or resume the whole experiment (Algorithm 1) through the node graph"),
+    "collect": ("cassl.commands.collect", "collect a profile's quasi-random batch through the node graph"),
+    "evaluate": ("cassl.commands.evaluate", "evaluate a checkpoint on the profile's test sets through the graph"),
     "launch": ("cassl.commands.launch", "start a node graph from a YAML file"),
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
@@ -19,6 +21,7 @@ COMMANDS = {
     "analyze": ("cassl.commands.analyze", "sensitivity indices and curriculum from the trial records in bags"),
     "train": ("cassl.commands.train", "train a policy checkpoint on the trial records in bags"),
     "replay": ("cassl.commands.replay", "publish a bag's camera topics back into the graph"),
+    "report": ("cassl.commands.report", "tables and figures of a run folder (report.md, report.json, PNGs)"),
 }
 
 

@@ -23,7 +23,7 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
-from cassl.experiment.plan import CURRICULUM, experiment_plan  # noqa: E402
+from cassl.experiment.plan import CURRICULUM, EVALUATION, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.orchestrator.node import object_splits  # noqa: E402
@@ -120,3 +120,24 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
     ids = _trial_ids(closed_bags(run_dir / "bags"))
     assert len(ids) == len(plan) and len(set(ids)) == len(ids)
     assert "training M1" not in second  # stage 1's model was reused, not trained again
+
+
+def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_path):
+    run_dir, _, _, code = resumed_run
+    assert code == 0
+    out = tmp_path / "evaluate"
+    domain, lock = claim_domain_id()
+    try:
+        checkpoint = run_dir / "checkpoints" / "stage_6.pt"
+        done = subprocess.run([sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint),
+                               "--profile", "smoke", "--run-dir", str(out), "--domain-id", str(domain)],
+                              env=ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs"), capture_output=True,
+                              text=True, timeout=RUN_TIMEOUT)
+    finally:
+        lock.close()
+    assert done.returncode == 0, done.stdout[-3000:]
+    profile = load_profile("smoke")
+    expected = [t.trial_id for t in experiment_plan(profile, object_splits, eval_stages=(6,)) if t.phase == EVALUATION]
+    assert _trial_ids(closed_bags(out / "bags")) == expected  # Set B: 10 objects x 1 trial, greedy with M6
+    evaluation = json.loads((out / "evaluation.json").read_text())
+    assert set(evaluation) == {"M6"} and evaluation["M6"]["B"]["trials"] == len(expected)

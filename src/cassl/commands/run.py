@@ -4,7 +4,8 @@ Launches config/graphs/cassl.yaml with the profile and run folder set on the orc
 gets bags/ (every trial record), indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json,
 logs/ and the nodes' params/. Running the same command again after a kill resumes: the plan is fixed by
 the profile, the trials already done are read back from the bags and finished checkpoints are reused.
-Exit code: the launcher's (0 when the experiment finished).
+When it finishes, it writes RUN_DIR/report/ (`cassl report`: tables and plots). Exit code: the launcher's
+(0 when it finished).
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from cassl.experiment.profile import PROFILE_DIR, load_profile
+from cassl.commands.report import write_report
+from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import Launcher
 from cassl.recorder_node import unique_bag_path
@@ -22,25 +24,30 @@ from cassl.ros_env import claim_domain_id, ros_environment
 GRAPH = PROFILE_DIR.parent / "graphs" / "cassl.yaml"
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
+def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -> None:
+    """The options every command that runs the experiment graph takes."""
     parser.add_argument("--profile", default="quick",
                         help="profile name (config/profiles/) or YAML path (default quick)")
-    parser.add_argument("--run-dir", type=Path, help="run folder, created or resumed (default runs/PROFILE)")
+    parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
 
 
-def run(args: argparse.Namespace) -> int:
-    profile = load_profile(args.profile)
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_graph_arguments(parser, "runs/PROFILE")
+
+
+def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
+    """Launch the experiment graph for `profile` into `run_dir`, with extra orchestrator parameters."""
     profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
-    run_dir = (args.run_dir or Path("runs") / profile.name).resolve()
+    run_dir = run_dir.resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
     bag = unique_bag_path(run_dir / "bags", "run").name
     settings = {
         "recorder": {"bag_name": bag},
         "policy_server": {"n_patches": profile.n_patches, "epsilon_post": profile.epsilon_post,
                           "epsilon_pre": profile.epsilon_pre},
-        "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag},
+        "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag, **orchestrator},
     }
     graph = load_graph(GRAPH)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
@@ -50,9 +57,19 @@ def run(args: argparse.Namespace) -> int:
     domain = args.domain_id
     if domain is None:
         domain, lock = claim_domain_id()
-    print(f"[run] profile {profile.name}, run folder {run_dir}, bag bags/{bag}, ROS_DOMAIN_ID {domain}", flush=True)
+    task = orchestrator.get("task", "experiment")
+    print(f"[{args.command}] profile {profile.name}, task {task}, run folder {run_dir}, bag bags/{bag}, "
+          f"ROS_DOMAIN_ID {domain}", flush=True)
     try:
-        return Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
+        code = Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
     finally:
         if lock is not None:
             lock.close()
+    if code == 0:
+        write_report(run_dir)
+    return code
+
+
+def run(args: argparse.Namespace) -> int:
+    profile = load_profile(args.profile)
+    return run_graph(args, profile, args.run_dir or Path("runs") / profile.name, {"task": "experiment"})

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Protocol
 
@@ -66,10 +67,8 @@ class Algorithm1:
     def run(self) -> dict:
         """Run (or resume) the whole experiment; return the evaluation summary."""
         (self.run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
-        design = sobol_design(self.profile.sobol_n, self.profile.seed)
-        batch = self._collect("sensitivity", [t for t in self.plan if t.phase == SENSITIVITY],
-                              lambda t: Sampling("quasi_random", values=design.values[t.design_row]))
-        curriculum = self._curriculum(design, batch)
+        batch = self.collect_batch()
+        curriculum = self._curriculum(self.design, batch)
         self._train(0, batch, curriculum)
         data = list(batch)
         for k, control in enumerate(curriculum.order, 1):
@@ -78,7 +77,17 @@ class Algorithm1:
             data += self._collect(f"stage {k} ({control})",
                                   [t for t in self.plan if t.phase == CURRICULUM and t.stage == k], lambda t: sampling)
             self._train(k, data, curriculum)
-        return self._evaluate()
+        return self.evaluate({stage: self._checkpoint(stage) for stage in self._evaluated_stages()})
+
+    def collect_batch(self) -> list[TrialRecord]:
+        """The plan's quasi-random batch (its Saltelli design rows), d0 of Algorithm 1."""
+        return self._collect("sensitivity", [t for t in self.plan if t.phase == SENSITIVITY],
+                             lambda t: Sampling("quasi_random", values=self.design.values[t.design_row]))
+
+    @cached_property
+    def design(self):
+        """The profile's Saltelli design (sobol_n base samples, seeded)."""
+        return sobol_design(self.profile.sobol_n, self.profile.seed)
 
     def _collect(self, label: str, trials: list[PlannedTrial], sampling: Callable[[PlannedTrial], Sampling]):
         records = []
@@ -98,9 +107,9 @@ class Algorithm1:
             surrogate = fit_surrogate(design.values, y)
             indices["surrogate"] = surrogate_indices(surrogate, SURROGATE_N, self.profile.seed)
         used: Indices = indices[self.profile.sensitivity_source]
-        executed = np.isfinite(y)
+        labelled = np.isfinite(y)
         _write_json(self.run_dir / "indices.json", {
-            "source": self.profile.sensitivity_source, "design_rows": len(design), "executed": int(executed.sum()),
+            "source": self.profile.sensitivity_source, "design_rows": len(design), "labelled": int(labelled.sum()),
             "success_rate": float(np.nanmean(y)), **{k: v.to_dict() for k, v in indices.items()},
         })
         curriculum = fixed_order(self.profile.order) if self.profile.order else rank(used)
@@ -130,11 +139,15 @@ class Algorithm1:
         save_checkpoint(path, model, config, data.digest(), stage, curriculum.order)
         self.progress(f"training M{stage} on {len(data)} trials", 1, 1, 0)
 
-    def _evaluate(self) -> dict:
+    def _evaluated_stages(self) -> list[int]:
+        return sorted({t.stage for t in self.plan if t.phase == EVALUATION})
+
+    def evaluate(self, checkpoints: dict[int, Path], out: str = "evaluation.json") -> dict:
+        """The plan's evaluation trials of each model stage, greedy with checkpoints[stage]; written to `out`."""
         results: dict = {}
         trials = [t for t in self.plan if t.phase == EVALUATION]
-        for stage in sorted({t.stage for t in trials}):
-            self.executor.use_model(self._checkpoint(stage))
+        for stage in self._evaluated_stages():
+            self.executor.use_model(checkpoints[stage])
             mine = [t for t in trials if t.stage == stage]
             records = self._collect(f"evaluation of M{stage}", mine, lambda t: Sampling("greedy"))
             for t, r in zip(mine, records):
@@ -144,7 +157,7 @@ class Algorithm1:
         for sets in results.values():
             for entry in sets.values():
                 entry["success_rate"] = entry["successes"] / entry["trials"]
-        _write_json(self.run_dir / "evaluation.json", results)
+        _write_json(self.run_dir / out, results)
         return results
 
 

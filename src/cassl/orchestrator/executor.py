@@ -22,7 +22,6 @@ from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -34,7 +33,7 @@ from cassl.image_conversion import from_image_msg
 from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected
 from cassl.orchestrator.sensors import Sensors
-from cassl.ros_time import duration_msg, time_msg
+from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.datasets import TRIALS_TOPIC, TrialRecord, record_from_message
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
@@ -124,7 +123,6 @@ class GraphExecutor:
         node.create_subscription(Image, "/head_camera/depth_registered/image_raw", s.on_depth, images,
                                  callback_group=group)
         node.create_subscription(CameraInfo, "/head_camera/rgb/camera_info", s.on_info, images, callback_group=group)
-        node.create_subscription(Clock, "/clock", s.on_clock, 10, callback_group=group)
         node.create_subscription(JointState, "/joint_states", s.on_joints, 10, callback_group=group)
         node.create_subscription(DetectedObjects, "/perception/objects", s.on_detections, 10, callback_group=group)
         self.scene = node.create_client(SceneCommand, "/sim/scene", callback_group=group)
@@ -138,6 +136,7 @@ class GraphExecutor:
         reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self.trials = node.create_publisher(GraspTrial, TRIALS_TOPIC, reliable)
         self.camera_position, self.camera_rotation = rd.camera_pose()
+        self.background_stale = True  # learned on the first trial, and again after a detection other than one object
 
     # ---- TrialExecutor ------------------------------------------------------------------------------------
     def use_model(self, checkpoint: Path) -> None:
@@ -175,20 +174,19 @@ class GraphExecutor:
     def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:
         t = self.timeouts
         self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
-        if self.sensors.frame_after(self.sensors.clock, t.detection) is None:  # no frame of the old scene is learned
-            raise NodeTimeout(f"no camera image within {t.detection:g} s")
-        learned = self.calls.service(self.learn, Trigger.Request(), t.learn_background)
-        if not learned.success:
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"perception: {learned.message}")
+        if self.background_stale:
+            self._learn_background()
         place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=[trial.object_id],
                                      seed=trial.seed)
         if trial.placement != "random":
             place.poses = [records.yaw_pose(*PLACE_CENTRE, canonical_yaw(trial.placement))]
+        t_before = self.sensors.clock  # the sim's first frame of the new scene may arrive before its answer
         placed = self._scene(place)
         msg.object_pose = placed.poses[0]
-        t_placed, placed_at = self.sensors.clock, time.perf_counter()
-        seen = self.sensors.detection_after(t_placed, t.detection)
+        placed_at = time.perf_counter()
+        seen = self.sensors.detection_after(t_before, t.detection)
         msg.perception_time = time.perf_counter() - placed_at
+        self.background_stale = seen is None or len(seen[0].objects) != 1
         if seen is None:
             raise TrialFailed(GraspTrial.OUTCOME_NO_DETECTION, f"no object detected within {t.detection:g} s")
         detections, rgb, depth = seen
@@ -223,6 +221,16 @@ class GraphExecutor:
         rise = self._object_rise(msg.object_pose.position.z)
         if rise < LIFT_HEIGHT / 2:
             raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
+
+    def _learn_background(self) -> None:
+        """Perception learns the empty table from frames after the reset (its frames of the old scene are old)."""
+        t = self.timeouts
+        if self.sensors.frame_after(self.sensors.clock, t.detection) is None:
+            raise NodeTimeout(f"no camera image within {t.detection:g} s")
+        learned = self.calls.service(self.learn, Trigger.Request(), t.learn_background)
+        if not learned.success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"perception: {learned.message}")
+        self.background_stale = False
 
     def _scene(self, request: SceneCommand.Request) -> SceneCommand.Response:
         response = self.calls.service(self.scene, request, self.timeouts.scene)
@@ -291,7 +299,8 @@ class GraphExecutor:
         return result
 
     def _lift(self, state: JointState) -> JointTrajectory:
-        """Straight up LIFT_HEIGHT from where the approach stopped (IK along the line), else up by the shoulder."""
+        """Straight up LIFT_HEIGHT from where the approach stopped (IK along the line), else up by the shoulder;
+        then HOLD_TIME still at the top (as cassl_sim.trial), so the judge can look as soon as it ends."""
         q_now = arm_positions(state)
         position, rotation = self.ik.chain.pose(q_now)
         line = np.linspace(position, position + [0.0, 0.0, LIFT_HEIGHT], LINE_STEPS + 1)[1:]
@@ -300,14 +309,15 @@ class GraphExecutor:
             q_up = np.array(q_now)
             q_up[1] -= SHOULDER_LIFT
             waypoints = np.array([q_now, q_up])
-        return line_trajectory(waypoints, LIFT_SPEED)
+        lift = line_trajectory(waypoints, LIFT_SPEED)
+        hold = JointTrajectoryPoint(positions=lift.points[-1].positions,
+                                    time_from_start=duration_msg(to_seconds(lift.points[-1].time_from_start) + HOLD_TIME))
+        lift.points.append(hold)
+        return lift
 
     def _object_rise(self, placed_z: float) -> float:
-        """The judge, HOLD_TIME after the lift (as cassl_sim.trial): how far the object rose [m], from the
-        sim's scene (a PLACE of no object answers with the poses of what is there)."""
-        t_end = self.sensors.clock + HOLD_TIME
-        if self.sensors.wait(lambda: self.sensors.clock >= t_end, self.timeouts.scene) is None:
-            raise NodeTimeout(f"no /clock past {t_end:.2f} s")
+        """The judge: how far the object rose [m], from the sim's scene (a PLACE of no object answers with
+        the poses of what is there)."""
         scene = self._scene(SceneCommand.Request(command=SceneCommand.Request.PLACE))
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
 

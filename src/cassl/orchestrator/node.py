@@ -1,8 +1,10 @@
 """`orchestrator`: runs (or resumes) Algorithm 1 through the graph, then finishes, which stops the graph.
 
 Parameters (config/orchestrator.yaml): run_dir (the run folder; its name is the session), profile (name or
-path), bag_dir (under run_dir), current_bag (the bag the recorder of this launch writes, not read back),
-timeout_* (seconds per try of each call), replan_budget and startup_timeout.
+path), task (experiment: the whole of Algorithm 1; collect: only its quasi-random batch; evaluate: the
+profile's evaluation sets with one checkpoint), checkpoint (for evaluate), bag_dir (under run_dir),
+current_bag (the bag the recorder of this launch writes, not read back), timeout_* (seconds per try of each
+call), replan_budget and startup_timeout.
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
 Algorithm 1 with a GraphExecutor; the executor keeps spinning the client callbacks meanwhile. When it
 returns, a timer raises NodeFinished(0); on an exception, the error is logged and NodeFinished(1).
@@ -20,13 +22,15 @@ from rclpy.node import Node
 
 from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
-from cassl.experiment.plan import experiment_plan
+from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.orchestrator.bags import done_trials
 from cassl.orchestrator.executor import GraphExecutor, Timeouts
 from cassl.orchestrator.progress import ProgressLines
+from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_sim.objects import splits
 
+TASKS = ("experiment", "collect", "evaluate")
 SPLIT_NAMES = {"A": "set_a", "B": "set_b", "C": "set_c"}  # the profiles' names for the sim's test sets
 
 
@@ -46,6 +50,15 @@ class OrchestratorNode(Node):
         self.profile = load_profile(str(p("profile", "quick").value))
         self.bag_dir = self.run_dir / str(p("bag_dir", "bags").value)
         self.current_bag = str(p("current_bag", "").value)
+        self.task = str(p("task", "experiment").value)
+        self.checkpoint = Path(str(p("checkpoint", "").value)).resolve()
+        if self.task not in TASKS:
+            raise ConfigError(f"orchestrator: task must be one of {', '.join(TASKS)}, not '{self.task}'")
+        if self.task == "evaluate":
+            try:
+                self.eval_stage = load_checkpoint(self.checkpoint).stage
+            except CheckpointError as exc:
+                raise ConfigError(f"orchestrator: {exc}") from None
         defaults = Timeouts()
         timeouts = Timeouts(**{k: float(p(f"timeout_{k}", v).value) for k, v in vars(defaults).items()})
         replan_budget = float(p("replan_budget", 5.0).value)
@@ -78,18 +91,32 @@ class OrchestratorNode(Node):
                 raise RuntimeError(f"the graph is not up after {self.startup_timeout:g} s: no {', '.join(missing)}")
             time.sleep(0.1)
 
+    def _plan(self) -> list[PlannedTrial]:
+        if self.task == "experiment":
+            return experiment_plan(self.profile, object_splits)
+        if self.task == "collect":
+            return [t for t in experiment_plan(self.profile, object_splits) if t.phase == SENSITIVITY]
+        return [t for t in experiment_plan(self.profile, object_splits, eval_stages=(self.eval_stage,))
+                if t.phase == EVALUATION]
+
     def _work(self) -> None:
         try:
             self._wait_for_graph()
-            plan = experiment_plan(self.profile, object_splits)
+            plan = self._plan()
             done = done_trials(self.bag_dir, self.run_dir.name, self.current_bag)
-            self._say(f"profile {self.profile.name}: {len(plan)} planned trials, {len(done)} already in the bags "
-                      f"of {self.run_dir}")
+            self._say(f"profile {self.profile.name}, task {self.task}: {len(plan)} planned trials, {len(done)} "
+                      f"already in the bags of {self.run_dir}")
             progress = ProgressLines(self._say, done, len(plan))
-            results = Algorithm1(self.profile, plan, self.run_dir, self.graph, done, progress).run()
-            summary = ", ".join(f"{model} {name} {entry['success_rate']:.0%}" for model, sets in results.items()
-                                for name, entry in sets.items())
-            self._say(f"experiment done: evaluation {summary}")
+            algorithm = Algorithm1(self.profile, plan, self.run_dir, self.graph, done, progress)
+            if self.task == "collect":
+                batch = algorithm.collect_batch()
+                self._say(f"collect done: {len(batch)} trials, success {sum(r.success for r in batch)}")
+            else:
+                results = (algorithm.run() if self.task == "experiment" else
+                           algorithm.evaluate({self.eval_stage: self.checkpoint}))
+                summary = ", ".join(f"{model} {name} {entry['success_rate']:.0%}" for model, sets in results.items()
+                                    for name, entry in sets.items())
+                self._say(f"{self.task} done: evaluation {summary}")
             self.code = 0
         except Exception:
             self.get_logger().error(f"experiment failed:\n{traceback.format_exc()}")

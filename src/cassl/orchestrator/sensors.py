@@ -1,5 +1,8 @@
-"""What the orchestrator keeps of the robot's streams: recent camera frames by stamp, the sim clock, the
-arm's joint state and the latest detections, each waited on from the worker thread."""
+"""What the orchestrator keeps of the robot's streams: recent camera frames by stamp, the robot's clock, the
+arm's joint state and the latest detections, each waited on from the worker thread.
+
+The clock is the newest stamp of the joint states and camera frames (no /clock subscription: at 100 Hz it
+would cost the orchestrator more than everything else it receives)."""
 
 from __future__ import annotations
 
@@ -8,15 +11,14 @@ from collections import OrderedDict
 
 from cassl.ros_time import to_seconds
 from cassl_msgs.msg import DetectedObjects
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
 
 
 def stamp_of(msg) -> float:
-    """A header's (or a Clock's) time in seconds."""
-    return to_seconds(msg.clock if isinstance(msg, Clock) else msg.header.stamp)
+    """A header's time in seconds."""
+    return to_seconds(msg.header.stamp)
 
 
 class Sensors:
@@ -33,7 +35,9 @@ class Sensors:
 
     def _keep(self, frames: OrderedDict, msg: Image) -> None:
         with self._changed:
-            frames[stamp_of(msg)] = msg
+            stamp = stamp_of(msg)
+            frames[stamp] = msg
+            self.clock = max(self.clock, stamp)
             while len(frames) > KEPT_FRAMES:
                 frames.popitem(last=False)
             self._changed.notify_all()
@@ -47,14 +51,10 @@ class Sensors:
     def on_info(self, msg: CameraInfo) -> None:
         self.info = msg
 
-    def on_clock(self, msg: Clock) -> None:
-        with self._changed:
-            self.clock = stamp_of(msg)
-            self._changed.notify_all()
-
     def on_joints(self, msg: JointState) -> None:
         with self._changed:
             self.joints = msg
+            self.clock = max(self.clock, stamp_of(msg))
             self._changed.notify_all()
 
     def on_detections(self, msg: DetectedObjects) -> None:

@@ -1,0 +1,139 @@
+"""End-to-end throughput of the CASSL graph, printed as JSON.
+
+Runs `cassl run --profile P` in a fresh run folder through the full multi-process graph (recorder, sim_world,
+perception, planner, policy_server, orchestrator), stops it (SIGINT, a clean stop) once --trials trial records
+are in (0: the whole profile), then reads the trial records back from its bag. Reports trials per minute while
+collecting (the pauses where a stage's model trains are left out) and overall, the outcomes, the mean wall
+time of each step of a trial from the GraspTrial timings (perception, policy, planning, execution = the arm and
+gripper actions of sim_world, other = scene resets, IK, the judge and messaging) and each node process's CPU
+seconds per trial (from /proc). Target: >= 60 trials per minute on the 2-core machine.
+Usage: python benchmarks/graph.py [--profile quick] [--trials 150] [--run-dir DIR]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+
+from cassl.bag.typestore import cassl_typestore
+from cassl.orchestrator.bags import closed_bags
+from cassl_learner.datasets import TRIALS_TOPIC
+
+STARTED = re.compile(r"\[launch\] started (\w+) \(\w+\), pid (\d+)")
+DONE = re.compile(r"\((\d+)/(\d+) in all\)")
+STEPS = ("perception_time", "policy_time", "planning_time", "execution_time")
+OUTCOMES = ("success", "missed", "slipped", "collision", "unreachable", "plan_failed", "no_detection", "timeout",
+            "error")
+TARGET = 60.0
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process so far [s]."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run_graph(profile: str, run_dir: Path, trials: int, timeout: float) -> tuple[dict[str, float], int, float]:
+    """Run the experiment until `trials` records (0: to its end); returns (CPU s per node over the measured
+    window, trials done in the window, window wall seconds). The window starts at the first trial record."""
+    log = run_dir / "benchmark.log"
+    process = subprocess.Popen([sys.executable, "-m", "cassl.cli", "run", "--profile", profile,
+                                "--run-dir", str(run_dir)], stdout=log.open("w"), stderr=subprocess.STDOUT,
+                               start_new_session=True)
+    pids: dict[str, int] = {}
+    start: tuple[float, dict[str, float], int] | None = None
+    done, deadline = 0, time.monotonic() + timeout
+    try:
+        while process.poll() is None and time.monotonic() < deadline:
+            text = log.read_text()
+            pids.update({name: int(pid) for name, pid in STARTED.findall(text)})
+            counts = DONE.findall(text)
+            done = int(counts[-1][0]) if counts else 0
+            if done >= 1 and start is None:
+                start = (time.monotonic(), {n: cpu_seconds(p) for n, p in pids.items()}, done)
+            if trials and done >= trials:
+                break
+            time.sleep(0.2)
+        if start is None:
+            raise SystemExit(f"no trial finished; see {log}")
+        cpu = {n: cpu_seconds(p) - start[1][n] for n, p in pids.items()}
+        wall = time.monotonic() - start[0]
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGINT)
+            process.wait(60)
+    return cpu, done - start[2], wall
+
+
+def read_trials(run_dir: Path) -> list[tuple[int, dict]]:
+    """(receive time [ns], fields) of every trial record in the run's bags, in trial order."""
+    rows = []
+    bags = closed_bags(run_dir / "bags")
+    with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
+        connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
+        for connection, stamp, raw in reader.messages(connections=connections):
+            m = reader.deserialize(raw, connection.msgtype)
+            rows.append((stamp, {"trial_id": m.trial_id, "phase": m.phase, "stage": m.stage, "outcome": m.outcome,
+                                 "total_time": m.total_time, **{k: getattr(m, k) for k in STEPS}}))
+    return sorted(rows, key=lambda r: r[1]["trial_id"])
+
+
+def summarise(rows: list[tuple[int, dict]], cpu: dict[str, float], window_trials: int, window_s: float) -> dict:
+    times = np.array([t for t, _ in rows]) / 1e9
+    gaps = np.diff(times)
+    same_step = np.array([(a["phase"], a["stage"]) == (b["phase"], b["stage"])
+                          for (_, a), (_, b) in zip(rows[:-1], rows[1:])])
+    collecting = float(gaps[same_step].sum()) if len(gaps) else 0.0
+    mean = {k: float(np.mean([r[k] for _, r in rows])) for k in (*STEPS, "total_time")}
+    steps = {k.removesuffix("_time"): mean[k] for k in STEPS}
+    steps["other"] = max(0.0, mean["total_time"] - sum(steps.values()))
+    outcomes = np.bincount([r["outcome"] for _, r in rows], minlength=len(OUTCOMES))
+    per_trial_cpu = {n: c / max(window_trials, 1) for n, c in cpu.items()}
+    rate = 60.0 * int(same_step.sum()) / collecting if collecting > 0 else 0.0
+    return {
+        "trials": len(rows),
+        "trials_per_min": round(rate, 1),
+        "trials_per_min_overall": round(60.0 * (len(rows) - 1) / float(times[-1] - times[0]), 1)
+        if len(rows) > 1 else 0.0,
+        "target_trials_per_min": TARGET,
+        "meets_target": rate >= TARGET,
+        "success_rate": round(float(outcomes[0]) / len(rows), 3),
+        "outcomes": {name: int(n) for name, n in zip(OUTCOMES, outcomes) if n},
+        "mean_trial_s": round(mean["total_time"], 3),
+        "step_s": {k: round(v, 3) for k, v in steps.items()},
+        "step_share": {k: round(v / mean["total_time"], 3) for k, v in steps.items()},
+        "cpu_s_per_trial": {n: round(c, 3) for n, c in per_trial_cpu.items()},
+        "cpu_share": {n: round(c / max(sum(cpu.values()), 1e-9), 3) for n, c in cpu.items()},
+        "cpu_busy_of_2_cores": round(sum(cpu.values()) / window_s / (os.cpu_count() or 1), 3),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--profile", default="quick")
+    parser.add_argument("--trials", type=int, default=150, help="stop after this many trials (0: the whole profile)")
+    parser.add_argument("--run-dir", type=Path, help="run folder (default: a fresh temporary one)")
+    parser.add_argument("--timeout", type=float, default=3600.0, help="seconds before the run is stopped anyway")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="cassl-graph-") as tmp:
+        run_dir = (args.run_dir or Path(tmp) / args.profile).resolve()
+        run_dir.mkdir(parents=True, exist_ok=True)
+        cpu, window_trials, window_s = run_graph(args.profile, run_dir, args.trials, args.timeout)
+        result = summarise(read_trials(run_dir), cpu, window_trials, window_s)
+    print(json.dumps({"benchmark": "graph", "profile": args.profile, "machine": platform.machine(),
+                      "cpus": os.cpu_count(), **result}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
