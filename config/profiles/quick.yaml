@@ -1,8 +1,10 @@
 # The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU in about 20 minutes
-# (928 trials through the graph at 60-70 a minute, plus seven short trainings).
+# (928 trials through the graph at 60-70 a minute, plus seven short trainings). The curriculum ranks the
+# indices of a logistic surrogate fitted to the batch (indices.json holds both): from 32 base samples of
+# binary outcomes, Saltelli's estimates have 95% intervals wider than the indices (S1 < 0, ST > 1).
 name: quick
 seed: 0
-sensitivity: {sobol_n: 32, source: trials}     # 448 quasi-random trials (Saltelli, 14 per base sample)
+sensitivity: {sobol_n: 32, source: surrogate}  # 448 quasi-random trials (Saltelli, 14 per base sample)
 curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
 training: {trunk: compact, input_size: 64, epochs: 10, batch_size: 64, lr: 1.0e-3, new_weight: 2.5}
 policy: {n_patches: 150}

@@ -54,19 +54,3 @@ def trial_message(session: str, trial_id: int, values, success: bool, outcome: i
     trial.controls = GraspControls(theta=v[0], alpha=v[1], beta=v[2], height=v[3], mode=int(v[4]), force=v[5],
                                    bins=[GraspControls.BIN_NONE] * 6)
     return trial
-
-
-def write_trials(path, trials, close: bool = True) -> None:
-    """A bag of the trials on /cassl/trials (left unclosed, as a killed recorder leaves it, with close=False)."""
-    from rclpy.serialization import serialize_message
-
-    from cassl.bag.writer import BagWriter
-
-    writer = BagWriter(path)
-    writer.add_topic("/cassl/trials", "cassl_msgs/msg/GraspTrial")
-    for trial in trials:
-        writer.write("/cassl/trials", 1_000_000 * (trial.trial_id + 1), serialize_message(trial))
-    if close:
-        writer.close()
-    else:
-        writer.flush()

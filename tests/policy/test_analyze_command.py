@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from policy_helpers import trial_message, write_trials
+from policy_helpers import trial_message
 
 from cassl.bag.recover import recover_bag
+from cassl.bag.trials import write_trials
 from cassl.cli import main
 from cassl_learner.curriculum import rank
 from cassl_learner.design import sobol_design

@@ -4,8 +4,9 @@ import re
 import numpy as np
 import pytest
 import torch
-from policy_helpers import trial_message, write_trials
+from policy_helpers import trial_message
 
+from cassl.bag.trials import write_trials
 from cassl.cli import main
 from cassl_learner.checkpoints import load_checkpoint
 from cassl_learner.network import NetworkConfig

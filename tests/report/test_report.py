@@ -6,6 +6,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
+from cassl.bag.trials import write_trials
 from cassl.cli import main
 from cassl_learner.controls import NAMES
 from cassl_learner.sensitivity import Indices
@@ -23,7 +24,8 @@ ST = np.array([0.2, 0.05, 0.04, 0.6, 0.1, 0.3])
 
 
 def grasp_trial(trial_id: int, phase: int, stage: int, outcome: int, dimension: str = ""):
-    """A GraspTrial (rclpy) with mid-range controls, a small crop and the TIMES; it ends at 3 s per trial id."""
+    """A GraspTrial (rclpy) with mid-range controls, a small crop and the TIMES; its robot time is 3 s per
+    trial id (write_trials records it 1 ms per id: the report's wall clock must use the latter)."""
     from cassl_msgs.msg import GraspControls, GraspTrial
 
     from cassl.image_conversion import to_image_msg
@@ -58,18 +60,6 @@ def run_trials() -> list:
     return trials
 
 
-def write_bag(path, trials, close: bool = True) -> None:
-    from rclpy.serialization import serialize_message
-
-    from cassl.bag.writer import BagWriter
-
-    writer = BagWriter(path)
-    writer.add_topic("/cassl/trials", "cassl_msgs/msg/GraspTrial")
-    for trial in trials:
-        writer.write("/cassl/trials", 1_000_000 * (trial.trial_id + 1), serialize_message(trial))
-    writer.close() if close else writer.flush()
-
-
 def indices_json() -> dict:
     s2 = np.full((6, 6), 0.01)
     np.fill_diagonal(s2, np.nan)
@@ -94,9 +84,9 @@ def full_run(tmp_path_factory):
     """A finished run: two overlapping closed bags, an unclosed one, the JSON results and the orchestrator's params."""
     run = tmp_path_factory.mktemp("runs") / SESSION
     trials = run_trials()
-    write_bag(run / "bags" / "run", trials[:50])
-    write_bag(run / "bags" / "run_1", trials[40:])
-    write_bag(run / "bags" / "run_2", [grasp_trial(999, 1, 6, 0, "mode")], close=False)
+    write_trials(run / "bags" / "run", trials[:50])
+    write_trials(run / "bags" / "run_1", trials[40:])
+    write_trials(run / "bags" / "run_2", [grasp_trial(999, 1, 6, 0, "mode")], close=False)
     for name, data in (("indices", indices_json()), ("curriculum", curriculum_json()),
                        ("evaluation", evaluation_json())):
         (run / f"{name}.json").write_text(json.dumps(data))
@@ -158,7 +148,7 @@ def test_report_of_a_full_run(copy_of, capsys):
     overall = report["timing"]["rows"][-1]
     assert overall["phase"] == "all" and {k: overall[k] for k in TIMES} == pytest.approx(TIMES)
     assert overall["trials_per_minute"] == pytest.approx(30.0)
-    assert report["timing"]["wall_clock_minutes"] == pytest.approx(3 * (report["trials"] - 1) / 60)
+    assert report["timing"]["wall_clock_minutes"] == pytest.approx(0.001 * (report["trials"] - 1) / 60)
 
     md = (out / "report.md").read_text()
     assert "| phase | trials | success | missed | slipped | collision | unreachable | plan_failed |" in md

@@ -1,4 +1,5 @@
-"""Trial records from bags, for the offline commands: a clear error for a missing, unclosed or bad bag."""
+"""Trial records in bags: read for the offline commands (a clear error for a missing, unclosed or bad bag),
+and written from GraspTrial messages (tools that convert data, tests)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cassl.bag.recover import needs_recovery
+from cassl.bag.writer import BagWriter
 from cassl.errors import ConfigError
 
 if TYPE_CHECKING:  # the learner (torch) is imported when the records are read, not at import
@@ -35,3 +37,18 @@ def load_trials(bags: list[Path]) -> list[TrialRecord]:
         raise ConfigError(f"cannot read {', '.join(map(str, bags))}: {e}") from None
     except DatasetError as e:
         raise ConfigError(str(e)) from None
+
+
+def write_trials(path: Path, trials, close: bool = True) -> None:
+    """A bag of GraspTrial messages on /cassl/trials, trial k stamped (k + 1) ms; with close=False it is left
+    unclosed, as a killed recorder leaves it."""
+    from rclpy.serialization import serialize_message
+
+    writer = BagWriter(path)
+    writer.add_topic("/cassl/trials", "cassl_msgs/msg/GraspTrial")
+    for trial in trials:
+        writer.write("/cassl/trials", 1_000_000 * (trial.trial_id + 1), serialize_message(trial))
+    if close:
+        writer.close()
+    else:
+        writer.flush()

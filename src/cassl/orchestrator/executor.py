@@ -1,11 +1,12 @@
 """GraphExecutor: Algorithm 1's TrialExecutor over the graph's services and actions.
 
 One trial, node by node (docs/orchestrator.md has the table, with timeouts and outcomes):
-  sim_world /sim/scene RESET -> perception /perception/learn_background -> /sim/scene PLACE -> the first
-  /perception/objects after the placement -> controls (the design row, or policy_server /policy/get_grasp)
-  -> grasp poses (cassl_planner.grasp) -> planner /planner/plan to the pre-grasp -> sim_world arm action
-  there -> the straight approach (IK along the line), stop on contact -> gripper action CLOSE -> the
-  straight lift -> judge: did the object rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
+  sim_world /sim/scene RESET -> perception /perception/learn_background (on the first trial, and after a
+  detection other than one object) -> /sim/scene PLACE -> the first /perception/objects after the placement
+  -> controls (the design row, or policy_server /policy/get_grasp) -> grasp poses (cassl_planner.grasp) ->
+  planner /planner/plan to the pre-grasp -> sim_world arm action there -> the straight approach (IK along
+  the line), a guarded move -> gripper action CLOSE -> the straight lift and a hold -> judge: did the object
+  rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
 Every failure ends the trial with its outcome; the record is published all the same.
 """
 

@@ -29,7 +29,8 @@ RESULTS = {  # run-folder JSON file -> what its absence means
 
 @dataclass(frozen=True)
 class Trial:
-    """One trial record as the report needs it; stamp is the trial's end in seconds."""
+    """One trial record as the report needs it; recorded is when the recorder received it (wall clock, s:
+    header.stamp is robot time, which a fast-forwarding sim runs faster than the wall clock)."""
 
     session: str
     trial_id: int
@@ -38,7 +39,7 @@ class Trial:
     dimension: str
     outcome: int
     success: bool
-    stamp: float
+    recorded: float
     times: dict[str, float]
 
 
@@ -91,19 +92,18 @@ def read_trials(bags: list[Path]) -> list[Trial]:
     records = load_trials(bags)  # validates the records; ConfigError for a bad bag
     if not records:
         raise ConfigError(f"no trial records on {TRIALS_TOPIC} in {', '.join(map(str, bags))}")
-    details = {}  # what TrialRecord leaves out: dimension, stamp, timings
+    details = {}  # what TrialRecord leaves out: dimension, receive time, timings
     with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
         connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-        for connection, _, raw in reader.messages(connections=connections):
+        for connection, log_time, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, connection.msgtype)
             details[str(msg.session), int(msg.trial_id)] = (
-                str(msg.dimension), msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
-                {name: float(getattr(msg, f"{name}_time")) for name in TIMES})
+                str(msg.dimension), log_time * 1e-9, {name: float(getattr(msg, f"{name}_time")) for name in TIMES})
     trials = []
     for r in records:
-        dimension, stamp, times = details[r.key]
+        dimension, recorded, times = details[r.key]
         trials.append(Trial(session=r.session, trial_id=r.trial_id, phase=r.phase, stage=r.stage, dimension=dimension,
-                            outcome=r.outcome, success=r.success, stamp=stamp, times=times))
+                            outcome=r.outcome, success=r.success, recorded=recorded, times=times))
     return trials
 
 

@@ -138,7 +138,7 @@ def timing(trials: list[Trial]) -> dict:
         means = {step: sum(t.times[step] for t in mine) / len(mine) for step in TIMES}
         rows.append({"phase": name, "trials": len(mine), **means,
                      "trials_per_minute": 60 / means["total"] if means["total"] > 0 else None})
-    stamps = sorted(t.stamp for t in trials)
+    stamps = sorted(t.recorded for t in trials)
     minutes = (stamps[-1] - stamps[0]) / 60
     return {"rows": rows, "wall_clock_minutes": minutes,
             "wall_clock_trials_per_minute": (len(trials) - 1) / minutes if minutes > 0 else None}
