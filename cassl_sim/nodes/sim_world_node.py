@@ -5,9 +5,8 @@ step at a time, `real_time_factor` times as fast as the wall clock (0: as fast a
 `fast_forward_motions`, as fast as it can while an arm or gripper goal runs: then the camera pauses (a
 frame costs more than the motion) and joint states and clock keep their rates per wall second instead of
 per sim second. Placing objects restarts the camera's schedule: the first frame of the new scene follows
-at once. Every stamp is
-sim time, published on /clock. Action and service callbacks only set commands and wait on sim time; every
-PyBullet call runs under one lock.
+at once. Every stamp is sim time, published on /clock. Action and service callbacks only set commands and
+wait for conditions the simulation thread checks after every step; every PyBullet call runs under one lock.
 Topics, actions and units: see docs/sim.md.
 """
 
