@@ -112,7 +112,8 @@ def sensitivity(summary: dict) -> Figure | None:
 
 
 def evaluation(summary: dict) -> Figure | None:
-    """Success rate per evaluation set, one bar per model, labelled successes/trials."""
+    """Success rate per evaluation set, one bar per model, labelled successes/trials; the quasi-random batch's
+    rate (random controls, stage 0) as a dashed line for scale."""
     rows = summary["evaluation"]
     if not rows:
         return None
@@ -128,6 +129,10 @@ def evaluation(summary: dict) -> Figure | None:
         bars = ax.bar(x, rates, width, label=model)
         ax.bar_label(bars, [f"{mine[s]['successes']}/{mine[s]['trials']}" if s in mine else "" for s in sets],
                      fontsize=8)
+    batch = next((r for r in summary["stages"] if r["stage"] == 0 and r["success_rate"] is not None), None)
+    if batch is not None:
+        ax.axhline(batch["success_rate"], color="grey", linestyle="--", linewidth=1,
+                   label=f"quasi-random batch ({batch['success_rate']:.0%})")
     ax.set_xticks(np.arange(len(sets)), sets)
     ax.set(xlabel="evaluation set", ylabel="success rate", ylim=(0, 1.1), title="evaluation")
     ax.legend()
