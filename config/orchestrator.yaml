@@ -1,8 +1,11 @@
-# orchestrator node (cassl.orchestrator.node); `cassl run` sets run_dir, profile and current_bag.
+# orchestrator node (cassl.orchestrator.node); `cassl run`, `collect` and `evaluate` set run_dir, profile,
+# current_bag and task (and checkpoint).
 /**:
   ros__parameters:
     run_dir: "."               # the run folder (its name is the session of every trial record)
     profile: quick             # config/profiles/NAME.yaml, or a path
+    task: experiment           # experiment (Algorithm 1) | collect (its quasi-random batch) | evaluate (one checkpoint)
+    checkpoint: ""             # the checkpoint `evaluate` uses (cassl evaluate sets it)
     bag_dir: bags              # under run_dir: the recorder's bags, read back to resume
     current_bag: ""            # the bag this launch's recorder writes (not read back)
     replan_budget: 5.0         # s: a plan that ran out of time (RESULT_NO_PLAN) is asked once more with this budget
