@@ -23,18 +23,17 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-from rosbags.highlevel import AnyReader
+from collections import Counter
 
-from cassl.bag.typestore import cassl_typestore
+import numpy as np
+
 from cassl.orchestrator.bags import closed_bags
-from cassl_learner.datasets import TRIALS_TOPIC
+from cassl.report.run_folder import Trial, read_trials
+from cassl.report.summary import OUTCOME_SUCCESS, outcome_name
 
 STARTED = re.compile(r"\[launch\] started (\w+) \(\w+\), pid (\d+)")
 DONE = re.compile(r"\((\d+)/(\d+) in all\)")
-STEPS = ("perception_time", "policy_time", "planning_time", "execution_time")
-OUTCOMES = ("success", "missed", "slipped", "collision", "unreachable", "plan_failed", "no_detection", "timeout",
-            "error")
+STEPS = ("perception", "policy", "planning", "execution")  # GraspTrial.<step>_time; the rest is "other"
 TARGET = 60.0
 
 
@@ -76,43 +75,30 @@ def run_graph(profile: str, run_dir: Path, trials: int, timeout: float) -> tuple
     return cpu, done - start[2], wall
 
 
-def read_trials(run_dir: Path) -> list[tuple[int, dict]]:
-    """(receive time [ns], fields) of every trial record in the run's bags, in trial order."""
-    rows = []
-    bags = closed_bags(run_dir / "bags")
-    with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
-        connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-        for connection, stamp, raw in reader.messages(connections=connections):
-            m = reader.deserialize(raw, connection.msgtype)
-            rows.append((stamp, {"trial_id": m.trial_id, "phase": m.phase, "stage": m.stage, "outcome": m.outcome,
-                                 "total_time": m.total_time, **{k: getattr(m, k) for k in STEPS}}))
-    return sorted(rows, key=lambda r: r[1]["trial_id"])
-
-
-def summarise(rows: list[tuple[int, dict]], cpu: dict[str, float], window_trials: int, window_s: float) -> dict:
-    times = np.array([t for t, _ in rows]) / 1e9
+def summarise(trials: list[Trial], cpu: dict[str, float], window_trials: int, window_s: float) -> dict:
+    trials = sorted(trials, key=lambda t: t.recorded)
+    times = np.array([t.recorded for t in trials])
     gaps = np.diff(times)
-    same_step = np.array([(a["phase"], a["stage"]) == (b["phase"], b["stage"])
-                          for (_, a), (_, b) in zip(rows[:-1], rows[1:])])
+    same_step = np.array([(a.phase, a.stage) == (b.phase, b.stage) for a, b in zip(trials[:-1], trials[1:])])
     collecting = float(gaps[same_step].sum()) if len(gaps) else 0.0
-    mean = {k: float(np.mean([r[k] for _, r in rows])) for k in (*STEPS, "total_time")}
-    steps = {k.removesuffix("_time"): mean[k] for k in STEPS}
-    steps["other"] = max(0.0, mean["total_time"] - sum(steps.values()))
-    outcomes = np.bincount([r["outcome"] for _, r in rows], minlength=len(OUTCOMES))
+    mean = {k: float(np.mean([t.times[k] for t in trials])) for k in (*STEPS, "total")}
+    steps = {k: mean[k] for k in STEPS}
+    steps["other"] = max(0.0, mean["total"] - sum(steps.values()))
+    outcomes = Counter(outcome_name(t.outcome) for t in trials)
     per_trial_cpu = {n: c / max(window_trials, 1) for n, c in cpu.items()}
     rate = 60.0 * int(same_step.sum()) / collecting if collecting > 0 else 0.0
     return {
-        "trials": len(rows),
+        "trials": len(trials),
         "trials_per_min": round(rate, 1),
-        "trials_per_min_overall": round(60.0 * (len(rows) - 1) / float(times[-1] - times[0]), 1)
-        if len(rows) > 1 else 0.0,
+        "trials_per_min_overall": round(60.0 * (len(trials) - 1) / float(times[-1] - times[0]), 1)
+        if len(trials) > 1 else 0.0,
         "target_trials_per_min": TARGET,
         "meets_target": rate >= TARGET,
-        "success_rate": round(float(outcomes[0]) / len(rows), 3),
-        "outcomes": {name: int(n) for name, n in zip(OUTCOMES, outcomes) if n},
-        "mean_trial_s": round(mean["total_time"], 3),
+        "success_rate": round(sum(t.outcome == OUTCOME_SUCCESS for t in trials) / len(trials), 3),
+        "outcomes": dict(outcomes.most_common()),
+        "mean_trial_s": round(mean["total"], 3),
         "step_s": {k: round(v, 3) for k, v in steps.items()},
-        "step_share": {k: round(v / mean["total_time"], 3) for k, v in steps.items()},
+        "step_share": {k: round(v / mean["total"], 3) for k, v in steps.items()},
         "cpu_s_per_trial": {n: round(c, 3) for n, c in per_trial_cpu.items()},
         "cpu_share": {n: round(c / max(sum(cpu.values()), 1e-9), 3) for n, c in cpu.items()},
         "cpu_busy_of_2_cores": round(sum(cpu.values()) / window_s / (os.cpu_count() or 1), 3),
@@ -130,7 +116,7 @@ def main() -> None:
         run_dir = (args.run_dir or Path(tmp) / args.profile).resolve()
         run_dir.mkdir(parents=True, exist_ok=True)
         cpu, window_trials, window_s = run_graph(args.profile, run_dir, args.trials, args.timeout)
-        result = summarise(read_trials(run_dir), cpu, window_trials, window_s)
+        result = summarise(read_trials(closed_bags(run_dir / "bags")), cpu, window_trials, window_s)
     print(json.dumps({"benchmark": "graph", "profile": args.profile, "machine": platform.machine(),
                       "cpus": os.cpu_count(), **result}, indent=2))
 

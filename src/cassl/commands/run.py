@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
-    """Launch the experiment graph for `profile` into `run_dir`, with extra orchestrator parameters."""
+    """Launch the experiment graph for `profile` into `run_dir`, with the orchestrator's task (and more)."""
     profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
     run_dir = run_dir.resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -57,9 +57,8 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     domain = args.domain_id
     if domain is None:
         domain, lock = claim_domain_id()
-    task = orchestrator.get("task", "experiment")
-    print(f"[{args.command}] profile {profile.name}, task {task}, run folder {run_dir}, bag bags/{bag}, "
-          f"ROS_DOMAIN_ID {domain}", flush=True)
+    print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
+          f"bag bags/{bag}, ROS_DOMAIN_ID {domain}", flush=True)
     try:
         code = Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
     finally:

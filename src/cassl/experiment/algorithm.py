@@ -142,8 +142,8 @@ class Algorithm1:
     def _evaluated_stages(self) -> list[int]:
         return sorted({t.stage for t in self.plan if t.phase == EVALUATION})
 
-    def evaluate(self, checkpoints: dict[int, Path], out: str = "evaluation.json") -> dict:
-        """The plan's evaluation trials of each model stage, greedy with checkpoints[stage]; written to `out`."""
+    def evaluate(self, checkpoints: dict[int, Path]) -> dict:
+        """The plan's evaluation trials of each model stage, greedy with checkpoints[stage]; in evaluation.json."""
         results: dict = {}
         trials = [t for t in self.plan if t.phase == EVALUATION]
         for stage in self._evaluated_stages():
@@ -157,7 +157,7 @@ class Algorithm1:
         for sets in results.values():
             for entry in sets.values():
                 entry["success_rate"] = entry["successes"] / entry["trials"]
-        _write_json(self.run_dir / out, results)
+        _write_json(self.run_dir / "evaluation.json", results)
         return results
 
 
