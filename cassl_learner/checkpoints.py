@@ -1,7 +1,10 @@
-"""Policy checkpoints: torch.save of a plain dict with the weights, the configs, the data digest,
-the stage and the curriculum. Loading refuses a file that is not one, or a network that differs."""
+"""Policy checkpoints: torch.save of a plain dict with the weights, the configs, the data digest, the
+train config digest, the stage and the curriculum. Loading refuses a file that is not one, or a network
+that differs; a checkpoint saved before train digests were recorded loads with train_digest None."""
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +29,16 @@ class Checkpoint:
     data_digest: str
     stage: int
     curriculum: tuple[str, ...]
+    train_digest: str | None = None  # None: saved before train digests were recorded
+
+    def trained_as(self, train: TrainConfig, data_digest: str) -> bool:
+        """Whether it was trained with exactly these settings on exactly this data (unknown settings: no)."""
+        return self.train_digest == train_digest(train) and self.data_digest == data_digest
+
+
+def train_digest(train: TrainConfig) -> str:
+    """sha256 of the whole train config (network, epochs, lr, ..., device): the settings a model was trained with."""
+    return hashlib.sha256(json.dumps(train.to_dict(), sort_keys=True).encode()).hexdigest()
 
 
 def save_checkpoint(
@@ -37,8 +50,9 @@ def save_checkpoint(
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     torch.save({
-        "format": FORMAT, "train": train.to_dict(), "data_digest": data_digest, "stage": int(stage),
-        "curriculum": list(curriculum), "state_dict": {k: v.cpu() for k, v in model.state_dict().items()},
+        "format": FORMAT, "train": train.to_dict(), "train_digest": train_digest(train), "data_digest": data_digest,
+        "stage": int(stage), "curriculum": list(curriculum),
+        "state_dict": {k: v.cpu() for k, v in model.state_dict().items()},
     }, tmp)
     tmp.replace(path)
 
@@ -68,4 +82,6 @@ def load_checkpoint(path: str | Path, expect: NetworkConfig | None = None, devic
     except (KeyError, RuntimeError) as e:
         raise CheckpointError(f"{path}: weights do not fit the network ({str(e).splitlines()[0]})") from None
     model.to(device).eval()
-    return Checkpoint(model, train, str(blob["data_digest"]), int(blob["stage"]), tuple(blob["curriculum"]))
+    digest = blob.get("train_digest")
+    return Checkpoint(model, train, str(blob["data_digest"]), int(blob["stage"]), tuple(blob["curriculum"]),
+                      None if digest is None else str(digest))

@@ -6,7 +6,8 @@ Omega is read as the controls still remaining at the step (all six at the first 
 interaction term counts only interactions with controls not yet learned. Every non-empty subset of
 Omega is scored; the minimum is taken, ties broken by the smaller subset, then by the subset that is
 first in Table I order. The chosen subset's controls enter the order by ascending ST - S1 (ties:
-Table I order). Steps repeat until no control remains.
+Table I order). Steps repeat until no control remains. NaN or infinite indices raise
+NonFiniteIndexError.
 """
 from __future__ import annotations
 
@@ -59,6 +60,7 @@ def energy(indices: Indices, subset: tuple[int, ...], omega: tuple[int, ...]) ->
 
 def rank(indices: Indices) -> Curriculum:
     """Iterate Eqn. 2 over all non-empty subsets of the remaining controls until none remain."""
+    indices.require_finite()
     remaining = tuple(range(len(NAMES)))
     order: list[int] = []
     steps: list[Step] = []

@@ -27,6 +27,10 @@ class SensitivityError(ValueError):
     """The outcomes cannot give sensitivity indices (no variance, wrong size, too few samples)."""
 
 
+class NonFiniteIndexError(ValueError):
+    """An S1, ST or S2 value is NaN or infinite: no curriculum can be ranked from such indices."""
+
+
 @dataclass(frozen=True)
 class Indices:
     """S1, ST (K,) and S2 (K, K, symmetric, NaN diagonal) with their bootstrap half-widths."""
@@ -66,7 +70,17 @@ class Indices:
             s2_conf=_matrix(data["S2_conf"], "S2_conf") if conf else None,
             n=int(data.get("n", 0)),
             dropped=tuple(data.get("dropped", ())),
-        )
+        ).require_finite()
+
+    def require_finite(self) -> "Indices":
+        """self, or NonFiniteIndexError naming every S1, ST and S2 value (diagonal aside) that is NaN or inf."""
+        bad = [f"{key} {name} = {v}" for key, vec in (("S1", self.s1), ("ST", self.st))
+               for name, v in zip(NAMES, vec) if not np.isfinite(v)]
+        bad += [f"S2 {NAMES[i]}-{NAMES[j]} = {self.s2[i, j]}"
+                for i in range(K) for j in range(i + 1, K) if not np.isfinite(self.s2[i, j])]
+        if bad:
+            raise NonFiniteIndexError(f"non-finite sensitivity indices: {', '.join(bad)}")
+        return self
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2, allow_nan=True)
@@ -168,6 +182,7 @@ def _matrix(d: object, key: str) -> np.ndarray:
     if not isinstance(d, dict):
         raise ValueError(f"{key} must be an object of objects keyed by control name")
     m = np.full((K, K), np.nan)
+    given = np.eye(K, dtype=bool)
     for a, row in d.items():
         if not isinstance(row, dict):
             raise ValueError(f"{key}[{a}] must be an object keyed by control name")
@@ -176,7 +191,8 @@ def _matrix(d: object, key: str) -> np.ndarray:
             if i == j:
                 raise ValueError(f"{key}[{a}][{b}]: a control has no interaction with itself")
             m[i, j] = m[j, i] = _number(v, f"{key}[{a}][{b}]")
-    missing = [f"{NAMES[i]}-{NAMES[j]}" for i in range(K) for j in range(i + 1, K) if np.isnan(m[i, j])]
+            given[i, j] = given[j, i] = True
+    missing = [f"{NAMES[i]}-{NAMES[j]}" for i in range(K) for j in range(i + 1, K) if not given[i, j]]
     if missing:
         raise ValueError(f"{key} lacks pairs {', '.join(missing)}")
     return m

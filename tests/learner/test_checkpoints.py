@@ -1,8 +1,10 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
 
-from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_checkpoint
+from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_checkpoint, train_digest
 from cassl_learner.inference import predict
 from cassl_learner.network import NetworkConfig, PolicyNet
 from cassl_learner.training import TrainConfig
@@ -67,3 +69,23 @@ def test_weights_that_do_not_fit(saved, tmp_path):
 def test_model_must_match_its_config(tmp_path):
     with pytest.raises(CheckpointError, match="model is"):
         save_checkpoint(tmp_path / "x.pt", PolicyNet(NetworkConfig("compact", 48)), CONFIG, "d", 0, ORDER)
+
+
+@pytest.mark.parametrize("change", [
+    {"epochs": 4}, {"lr": 3e-4}, {"batch_size": 32}, {"new_weight": 1.0}, {"val_fraction": 0.3}, {"seed": 5},
+    {"network": replace(CONFIG.network, dropout=0.3)}, {"device": "cuda"},
+])
+def test_trained_as_names_the_settings_and_the_data(saved, change):
+    ck = load_checkpoint(saved[0])
+    assert ck.train_digest == train_digest(CONFIG) and ck.trained_as(CONFIG, "abc123")
+    assert not ck.trained_as(CONFIG, "other")
+    assert not ck.trained_as(replace(CONFIG, **change), "abc123")
+
+
+def test_checkpoint_without_train_digest_loads_but_is_never_reused(saved, tmp_path):
+    blob = torch.load(saved[0], weights_only=True)
+    del blob["train_digest"]
+    old = tmp_path / "old.pt"
+    torch.save(blob, old)
+    ck = load_checkpoint(old, expect=CONFIG.network)
+    assert ck.train == CONFIG and ck.train_digest is None and not ck.trained_as(CONFIG, "abc123")

@@ -8,7 +8,7 @@ import pytest
 from cassl_learner.controls import NAMES
 from cassl_learner.curriculum import energy, fixed_order, rank
 from cassl_learner.curriculum_cli import main
-from cassl_learner.sensitivity import Indices
+from cassl_learner.sensitivity import Indices, NonFiniteIndexError
 
 TABLE2 = Path(__file__).resolve().parents[2] / "config" / "table2_indices.json"
 
@@ -95,3 +95,37 @@ def test_cli_missing_pair_and_bad_order(tmp_path, capsys):
     assert "S2 lacks pairs theta-height" in capsys.readouterr().err
     assert main(["--indices", str(TABLE2), "--order", "theta,alpha"]) == 2
     assert "exactly once" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("key, where, value", [
+    ("s1", (3,), np.nan), ("st", (0,), np.inf), ("s2", (0, 4), np.nan), ("s2", (2, 5), -np.inf),
+])
+def test_rank_refuses_non_finite_indices(key, where, value):
+    ix = made_up()
+    getattr(ix, key)[where] = value
+    if key == "s2":
+        ix.s2[where[::-1]] = value
+    label = f"{key.upper()} {'-'.join(NAMES[i] for i in where)} = {value}"  # e.g. S2 theta-mode = nan
+    with pytest.raises(NonFiniteIndexError, match=f"non-finite sensitivity indices: {label}$"):
+        rank(ix)
+
+
+@pytest.mark.parametrize("index, control, value, message", [
+    ("S1", "height", "NaN", "S1 height = nan"),
+    ("ST", "mode", "-Infinity", "ST mode = -inf"),
+    ("S2", ("alpha", "theta"), "NaN", "S2 theta-alpha = nan"),  # pairs as Table II prints them
+    ("S2", ("force", "beta"), "Infinity", "S2 beta-force = inf"),
+])
+def test_cli_refuses_non_finite_indices(tmp_path, capsys, index, control, value, message):
+    data = json.loads(TABLE2.read_text())
+    if index == "S2":
+        data["S2"][control[0]][control[1]] = "VALUE"
+    else:
+        data[index][control] = "VALUE"
+    path = tmp_path / "indices.json"
+    path.write_text(json.dumps(data).replace('"VALUE"', value))
+    assert main(["--indices", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"cassl curriculum: {path}: non-finite sensitivity indices: {message}\n"
+    with pytest.raises(NonFiniteIndexError, match=message):
+        Indices.from_dict(json.loads(path.read_text()))

@@ -1,7 +1,8 @@
-"""Recover a bag whose recorder was killed (no metadata.yaml, no MCAP summary) into a complete bag.
+"""Recover a bag whose recorder was killed (no metadata.yaml, no MCAP summary), or a closed bag whose
+storage file was damaged (truncated by a copy or a full disk), into a complete bag.
 
-What the recorder flushed before it died is read back record by record and written to a new, complete
-bag beside the original, which is left untouched. A truncated last record is dropped.
+What the storage files hold is read back record by record up to the first unreadable one and written to
+a new, complete bag beside the original, which is left untouched. A truncated last record is dropped.
 """
 
 from __future__ import annotations
@@ -36,11 +37,26 @@ def needs_recovery(bag: Path) -> bool:
     return bag.is_dir() and not (bag / "metadata.yaml").exists() and any(_storage_files(bag))
 
 
+def is_damaged(bag: Path) -> bool:
+    """True when the bag has a metadata.yaml and storage files but rosbags cannot read all its messages."""
+    from rosbags.rosbag2 import Reader
+
+    if not bag.is_dir() or not (bag / "metadata.yaml").exists() or not any(_storage_files(bag)):
+        return False
+    try:
+        with Reader(bag) as reader:
+            for _ in reader.messages():
+                pass
+    except Exception:  # the storage plugins raise many types for a damaged file
+        return True
+    return False
+
+
 def recover_bag(bag: Path, output: Path | None = None) -> tuple[Path, dict[str, int]]:
     """Write the readable messages of `bag` to a complete bag; return its path and message counts per topic."""
     bag = Path(bag)
-    if not needs_recovery(bag):
-        raise ConfigError(f"{bag}: not a bag in need of recovery (no storage file, or metadata.yaml present)")
+    if not needs_recovery(bag) and not is_damaged(bag):
+        raise ConfigError(f"{bag}: not a bag in need of recovery (no storage file, or closed and readable)")
     files = list(_storage_files(bag))
     output = Path(output) if output else bag.with_name(bag.name + "-recovered")
     if output.exists():
@@ -90,6 +106,7 @@ def _sqlite_messages(path: Path) -> Iterator[RawMessage]:
     with tempfile.TemporaryDirectory() as tmp:
         for file in path.parent.glob(path.name + "*"):
             shutil.copy(file, tmp)
+        _trim_to_whole_pages(Path(tmp) / path.name)
         db = sqlite3.connect(Path(tmp) / path.name)
         try:
             topics = {
@@ -100,5 +117,23 @@ def _sqlite_messages(path: Path) -> Iterator[RawMessage]:
                 yield RawMessage(*declaration)
             for tid, timestamp, data in db.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY id"):
                 yield RawMessage(*topics[tid], timestamp, bytes(data))
+        except sqlite3.DatabaseError:  # a page a truncated file lacks: what was read before it is kept
+            return
         finally:
             db.close()
+
+
+def _trim_to_whole_pages(db_file: Path) -> None:
+    """sqlite refuses a file shorter than its header's page count (offset 28): cut a truncated file to its
+    whole pages and write their number there, so that the pages it still holds can be read."""
+    with db_file.open("r+b") as f:
+        header = f.read(100)
+        page_size = int.from_bytes(header[16:18], "big") if len(header) == 100 else 0
+        page_size = 65536 if page_size == 1 else page_size
+        if not header.startswith(b"SQLite format 3\0") or page_size < 512:
+            return
+        pages = f.seek(0, 2) // page_size
+        if int.from_bytes(header[28:32], "big") > pages:
+            f.truncate(pages * page_size)
+            f.seek(28)
+            f.write(pages.to_bytes(4, "big"))

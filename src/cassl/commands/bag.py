@@ -1,4 +1,5 @@
-"""Inspect bags (`cassl bag info BAG...`) or complete a bag whose recorder was killed (`cassl bag recover BAG`)."""
+"""Inspect bags (`cassl bag info BAG...`), or salvage a bag whose recorder was killed or whose storage file is
+damaged into a complete one (`cassl bag recover BAG`)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="bag_command", required=True, metavar="ACTION")
     info = sub.add_parser("info", help="topics, types and message counts")
     info.add_argument("bags", type=Path, nargs="+")
-    recover = sub.add_parser("recover", help="write the readable messages of a killed recording to a complete bag")
+    recover = sub.add_parser("recover", help="write the readable messages of a killed or damaged bag to a new bag")
     recover.add_argument("bag", type=Path)
     recover.add_argument("-o", "--output", type=Path, help="new bag (default: BAG-recovered)")
 
