@@ -45,16 +45,17 @@ class PlannerCore:
 
     def plan(self, start_names, start_positions, goal_position=None, goal_quaternion=None, goal_joints=(),
              obstacles: list[Box] = (), allowed_contacts=(), table_height: float | None = None,
-             time_budget: float = 0.0) -> PlanResult:
-        """Plan from a named start to a TCP pose (base_link) or, when goal_joints is given, a joint goal."""
+             time_budget: float = 0.0, seed: int = 0) -> PlanResult:
+        """Plan from a named start to a TCP pose (base_link) or, when goal_joints is given, a joint goal; with
+        a seed > 0 the IK restarts and OMPL draw from it alone (the same request gives the same answer)."""
         t0 = time.perf_counter()
         result = self._plan(t0, start_names, start_positions, goal_position, goal_quaternion, list(goal_joints),
-                            list(obstacles), set(allowed_contacts), table_height, time_budget)
+                            list(obstacles), set(allowed_contacts), table_height, time_budget, int(seed))
         result.planning_time = time.perf_counter() - t0
         return result
 
     def _plan(self, t0, start_names, start_positions, goal_position, goal_quaternion, goal_joints, obstacles,
-              allowed, table_height, time_budget) -> PlanResult:
+              allowed, table_height, time_budget, seed) -> PlanResult:
         if not (math.isfinite(time_budget) and time_budget >= 0):
             return PlanResult(INVALID_REQUEST, f"time_budget must be >= 0 s, got {time_budget}")
         budget = time_budget or self.config.time_budget
@@ -95,7 +96,8 @@ class PlannerCore:
         if start_contacts:
             return PlanResult(INVALID_REQUEST, f"start state is in collision with {', '.join(start_contacts)}")
         if rotation is not None:
-            ik = self.ik.solve(goal_position, rotation, self.rng, seed=start, restarts=self.config.ik_restarts,
+            rng = np.random.default_rng(seed) if seed else self.rng
+            ik = self.ik.solve(goal_position, rotation, rng, seed=start, restarts=self.config.ik_restarts,
                                timeout=IK_SHARE * budget, accept=self.world.free)
             tried = f"{ik.attempts} IK seeds, {ik.seconds:.3f} s"
             if ik.rejected is not None:
@@ -111,7 +113,7 @@ class PlannerCore:
         remaining = budget - (time.perf_counter() - t0)
         if remaining <= 0:
             return PlanResult(NO_PLAN, f"time budget of {budget:.3f} s spent before planning", goal=goal)
-        outcome = self.planner.plan(start, goal, remaining)
+        outcome = self.planner.plan(start, goal, remaining, seed)
         if outcome.waypoints is None:
             return PlanResult(NO_PLAN, outcome.message, goal=goal)
         c = self.config

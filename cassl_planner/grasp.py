@@ -60,6 +60,11 @@ class GraspPoses:
     def quaternion(self) -> tuple[float, float, float, float]:
         return gp.rotation_to_quaternion(self.rotation)
 
+    @property
+    def axis(self) -> np.ndarray:
+        """The approach direction (unit, base_link): pre-grasp towards grasp."""
+        return self.rotation[:, 0]
+
     def approach(self, steps: int) -> np.ndarray:
         """Positions along the straight approach line, pre-grasp to grasp (steps + 1 points)."""
         return np.linspace(self.pre_grasp, self.grasp, steps + 1)

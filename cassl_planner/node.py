@@ -130,4 +130,4 @@ class PlannerNode(Node):
             goal_position=[pose.position.x, pose.position.y, pose.position.z],
             goal_quaternion=[pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w],
             goal_joints=list(request.goal_joints), obstacles=boxes, allowed_contacts=set(request.allowed_contacts),
-            table_height=table, time_budget=float(request.time_budget))
+            table_height=table, time_budget=float(request.time_budget), seed=int(request.seed))

@@ -3,7 +3,11 @@ arm joints, with validity from a `CollisionWorld` (ROS-free; import only in a pr
 os._exit: OMPL 1.7.0 aborts while its objects are destroyed at interpreter exit).
 
 One `ArmPlanner` holds one SimpleSetup and one instance of each planner it has used, for the life of the
-process (never freed). Motions are checked every `resolution` rad (L2 in joint space); the collision
+process (never freed). A seeded request gets a planner and a path simplifier of its own, created right
+after OMPL's seed generator is reset to the request's seed: their random numbers then come from that seed
+alone, so the same request always gives the same path whatever was planned before (OMPL logs an error
+about changing the seed after sampling started, which holds only for the generators that already exist:
+it is silenced for that call). Motions are checked every `resolution` rad (L2 in joint space); the collision
 margin should cover what the arm moves between two checks (see docs/perception_planner.md).
 """
 
@@ -43,8 +47,12 @@ class PlanOutcome:
 
 
 def set_seed(seed: int) -> None:
-    """Seed OMPL's random numbers with seed + 1 (only effective before the first planner samples)."""
+    """Seed OMPL's seed generator with seed + 1: the random numbers of every planner, sampler and simplifier
+    created from now on (the ones that exist keep theirs)."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)  # "changing seed now will not lead to deterministic sampling": not for new ones
     ou.RNG.setSeed(int(seed) + 1)  # OMPL refuses 0
+    ou.setLogLevel(level)
 
 
 class ArmPlanner:
@@ -83,14 +91,17 @@ class ArmPlanner:
         if name not in PLANNERS:
             raise ValueError(f"unknown planner '{name}'; known: {', '.join(PLANNERS)}")
         if name not in self.planners:
-            planner = PLANNERS[name](self.si)
-            if self.planner_range > 0 and hasattr(planner, "setRange"):
-                planner.setRange(self.planner_range)
-            if hasattr(planner, "setGoalBias"):
-                planner.setGoalBias(self.goal_bias)
-            self.planners[name] = planner
+            self.planners[name] = self._new_planner(name)
         self.ss.setPlanner(self.planners[name])
         self.name = name
+
+    def _new_planner(self, name: str):
+        planner = PLANNERS[name](self.si)
+        if self.planner_range > 0 and hasattr(planner, "setRange"):
+            planner.setRange(self.planner_range)
+        if hasattr(planner, "setGoalBias"):
+            planner.setGoalBias(self.goal_bias)
+        return planner
 
     def _state(self, q) -> ob.State:
         state = ob.State(self.space)
@@ -98,9 +109,17 @@ class ArmPlanner:
             state[i] = float(v)
         return state
 
-    def plan(self, start, goal, budget: float) -> PlanOutcome:
-        """A collision-free path start -> goal found within `budget` seconds (both must be valid)."""
+    def plan(self, start, goal, budget: float, seed: int = 0) -> PlanOutcome:
+        """A collision-free path start -> goal found within `budget` seconds (both must be valid); with a
+        seed > 0, from that seed's random numbers alone."""
         t0 = time.perf_counter()
+        simplifier = self.simplifier
+        if seed:
+            set_seed(seed)
+            self.ss.setPlanner(self._new_planner(self.name))
+            simplifier = og.PathSimplifier(self.si)
+        else:
+            self.ss.setPlanner(self.planners[self.name])
         self.ss.clear()
         self.ss.setStartAndGoalStates(self._state(start), self._state(goal))
         solved = self.ss.solve(max(1e-3, budget))
@@ -110,7 +129,7 @@ class ArmPlanner:
         path = self.ss.getSolutionPath()
         t1 = time.perf_counter()
         if self.simplify:
-            self.simplifier.reduceVertices(path)
-            self.simplifier.ropeShortcutPath(path)
+            simplifier.reduceVertices(path)
+            simplifier.ropeShortcutPath(path)
         waypoints = np.array([[path.getState(k)[i] for i in range(7)] for k in range(path.getStateCount())])
         return PlanOutcome(waypoints, "", solve_time, time.perf_counter() - t1)

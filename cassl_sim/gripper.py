@@ -118,6 +118,10 @@ class Gripper:
                 self.pb.setJointMotorControl2(self.body, fg.distal, self.pb.VELOCITY_CONTROL,
                                               targetVelocity=CLOSE_RATE * 1.5, force=torque)
 
+    def is_open(self, tolerance: float = 0.05) -> bool:
+        """Commanded open and every proximal phalanx within `tolerance` rad of its open angle."""
+        return not self.closing and all(abs(a - rd.FINGER_OPEN) < tolerance for a in self.positions())
+
     def stalled(self) -> bool:
         """True when every proximal phalanx has stopped (closed on something or at its limit)."""
         return all(abs(self.pb.getJointState(self.body, fg.proximal)[1]) < STALL_RATE for fg in self.fingers)

@@ -94,9 +94,10 @@ class SimWorld:
         self.pb.setTimeStep(TIMESTEP)
         self.pb.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
         self.time = 0.0
+        self.steps = 0  # physics steps so far: durations of motions are counted in steps (times would round)
         self.objects: dict[str, PlacedObject] = {}
         self.path: JointPath | None = None
-        self.path_start = 0.0
+        self.path_steps = 0  # physics steps since the path started (a count: absolute times would round)
         self.intrinsics = camera.Intrinsics()
         self._build(include_head)
 
@@ -207,24 +208,59 @@ class SimWorld:
 
     def start_path(self, path: JointPath) -> None:
         """Follow `path` from now on with the arm's position-controlled motors."""
-        self.path, self.path_start = path, self.time
+        self.path, self.path_steps = path, 0
 
     def path_done(self) -> bool:
-        return self.path is None or self.time - self.path_start >= self.path.duration - 1e-9
+        return self.path is None or self.path_steps * TIMESTEP >= self.path.duration - 1e-9
 
     def stop_path(self) -> None:
         """Stop where the arm is now and hold it there."""
         self.path = None
         self.hold_arm(self.arm_positions())
 
+    def move_kinematic(self, path: JointPath, resolution: float = 0.02) -> str:
+        """Set the arm along `path` (free space: no physics is stepped) every `resolution` rad (L2 in joint
+        space), checking every robot link against the table and the objects at each point; the sim time
+        advances by the path's duration. Stops at the last free configuration when a link touches something
+        and returns what it touched ('table' or an object id); '' when the arm got to the path's end."""
+        q_free = np.asarray(self.arm_positions())
+        others = {"table": self.table, **{key: placed.body for key, placed in self.objects.items()}}
+        elapsed = 0.0
+        for (t0, t1), (a, b) in zip(zip(path.times[:-1], path.times[1:]), zip(path.positions[:-1], path.positions[1:])):
+            n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / resolution)))
+            for s in np.arange(1, n + 1) / n:
+                q = a + s * (b - a)
+                self.set_arm(q)
+                touched = next((name for name, body in others.items()
+                                if self.pb.getClosestPoints(self.robot, body, 0.0)), "")
+                if touched:
+                    self.set_arm(q_free)
+                    self.hold_arm(q_free)
+                    self.time += elapsed + s * (t1 - t0)
+                    return touched
+                q_free = q
+            elapsed += t1 - t0
+        self.hold_arm(q_free)
+        self.time += path.duration
+        return ""
+
+    def hand_touches(self) -> list[str]:
+        """What the hand (palm and fingers) touches now: 'table' and/or object ids."""
+        bodies = {c[2] for c in self.pb.getContactPoints(bodyA=self.robot)
+                  if c[3] in self.hand_links and c[8] < CONTACT_DISTANCE}
+        names = {self.table: "table", **{placed.body: key for key, placed in self.objects.items()}}
+        return sorted(names[b] for b in bodies if b in names)
+
     def step(self, n: int = 1) -> None:
         """Advance physics n steps, running the arm path and the gripper's under-actuation logic."""
         for _ in range(n):
             if self.path is not None:
-                self.hold_arm(self.path.sample(self.time + TIMESTEP - self.path_start)[0])
+                self.path_steps += 1
+                self.hold_arm(self.path.sample(self.path_steps * TIMESTEP)[0])
             self.gripper.update()
             self.pb.stepSimulation()
             self.time += TIMESTEP
+            self.steps += 1
 
     # ---- contacts -----------------------------------------------------------------------------------------
     def robot_contacts(self, other: int) -> list[tuple[int, float]]:
@@ -327,10 +363,12 @@ class SimWorld:
             raise RuntimeError("world built without the head")
         return self.link_pose(self.camera_link)
 
-    def render(self, noise: bool = True, with_segmentation: bool = False) -> camera.Frame:
-        """An RGB-D frame from the head camera (segmentation only when asked: tests, never the learner)."""
+    def render(self, noise: bool = True, with_segmentation: bool = False,
+               rng: np.random.Generator | None = None) -> camera.Frame:
+        """An RGB-D frame from the head camera, its depth noise drawn from `rng` (default: the world's RNG);
+        segmentation only when asked (tests, never the learner)."""
         pos, rot = self.camera_pose()
-        return camera.render(self.pb, pos, rot, self.intrinsics, self.rng if noise else None, self.renderer,
+        return camera.render(self.pb, pos, rot, self.intrinsics, (rng or self.rng) if noise else None, self.renderer,
                              with_segmentation)
 
     def close(self) -> None:

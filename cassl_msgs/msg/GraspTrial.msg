@@ -59,3 +59,5 @@ float64 policy_time
 float64 planning_time
 float64 execution_time
 float64 total_time
+
+string robot                  # namespace of the robot that ran it ("" for a graph of one); never decides what it does

@@ -4,9 +4,18 @@ One simulation thread builds the world (and its EGL context), renders, and advan
 step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can); with
 `fast_forward_motions`, as fast as it can while an arm or gripper goal runs: then the camera pauses (a
 frame costs more than the motion) and joint states and clock keep their rates per wall second instead of
-per sim second. Placing objects restarts the camera's schedule: the first frame of the new scene follows
-at once. Every stamp is sim time, published on /clock. Action and service callbacks only set commands and
-wait for conditions the simulation thread checks after every step; every PyBullet call runs under one lock.
+per sim second. A scene command (place, clear, reset) restarts the camera's schedule: the first frame of
+the new scene follows at once, and the depth noise of the k-th frame after it is drawn from (the command's
+seed, k), so the same scene gives the same frames whatever came before. Every stamp is sim time, published
+on `clock` (/clock in the root namespace). Action and service callbacks only set commands and wait for
+conditions the simulation thread checks after every step; every PyBullet call runs under one lock.
+With `pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle
+inside their own call): between goals the scene is at rest, the clock follows the wall clock and nothing is
+stepped, so a trial's physics depends only on its commands, never on how long other nodes took. With
+`kinematic_free_space`, free-space motions skip the dynamics: an arm trajectory without stop_on_contact while
+the gripper is open and the hand touches nothing is followed by setting the joints along it (every robot link
+checked against the table and objects at each point), and a gripper OPEN while the hand touches nothing sets
+the fingers open in the mode's spread (what the sim's own fast trial does).
 Topics, actions and units: see docs/sim.md.
 """
 
@@ -35,8 +44,8 @@ from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
 from cassl_sim import robot_description as rd
 from cassl_sim.gripper import CLOSE_RATE, validate_command
-from cassl_sim.trial import APPROACH_STOP_FORCE
-from cassl_sim.world import JointPath, SimWorld
+from cassl_sim.trial import APPROACH_STOP_FORCE, TIPS_CROSSED
+from cassl_sim.world import TIMESTEP, JointPath, SimWorld
 
 GRIPPER_TIMEOUT = 2.5  # s (sim) for a close or open to finish
 SQUEEZE_TIME = 0.15  # s after the fingers stall
@@ -44,6 +53,8 @@ SETTLE_TIME = 0.5  # s the arm may take to reach a trajectory's last point
 TRACKING_TOLERANCE = 0.05  # rad
 VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit
 FEEDBACK_PERIOD = 0.05  # s (wall) between action feedback messages
+KINEMATIC_RESOLUTION = 0.02  # rad (L2 in joint space) between the checks of a kinematic free-space motion
+IDLE_WAKE = 0.05  # s (wall): longest sleep of the paused simulation thread between its streams
 
 
 class Schedule:
@@ -103,6 +114,8 @@ class SimWorldNode(Node):
         self.joint_state_rate = float(p("joint_state_rate", 50.0).value)
         self.clock_rate = float(p("clock_rate", 100.0).value)
         self.fast_forward_motions = bool(p("fast_forward_motions", False).value)
+        self.pause_between_goals = bool(p("pause_between_goals", False).value)
+        self.kinematic_free_space = bool(p("kinematic_free_space", False).value)
         self.depth_noise = bool(p("depth_noise", True).value)
         use_egl = bool(p("use_egl", True).value)
         initial = [str(v) for v in p("initial_objects", [""]).value if v]
@@ -114,13 +127,15 @@ class SimWorldNode(Node):
         self.busy_arm = False
         self.busy_gripper = False
         self.watches: list = []  # (condition, Event) pairs checked after every step (_until)
-        self.placed = False  # objects were placed: the camera's schedule restarts (set on the simulation thread)
+        self.wake = threading.Event()  # a paused simulation thread has work: a sim call or a goal
+        self.scene_changed = False  # the camera's schedule restarts (set on the simulation thread)
+        self.noise_seed, self.frame_index = self.seed, 0  # frame k after a scene command: noise from (seed, k)
         qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
         self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
         self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
         self.info_pub = self.create_publisher(CameraInfo, "head_camera/rgb/camera_info", qos)
         self.joint_pub = self.create_publisher(JointState, "joint_states", 10)
-        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        self.clock_pub = self.create_publisher(Clock, "clock", 10)
         group = ReentrantCallbackGroup()
         self.arm_server = ActionServer(self, ExecuteTrajectory, "arm_controller/follow_joint_trajectory",
                                        self._execute_trajectory, goal_callback=self._arm_goal,
@@ -153,10 +168,14 @@ class SimWorldNode(Node):
         while self.running and self.context.ok():
             if self._run_sim_calls():  # a placement's settling stepped the physics: pace from here
                 wall0, sim0 = time.monotonic(), self.world.time
-            if self.placed:
+            if self.scene_changed:
                 camera.restart()
-                self.placed = False
-            fast = self.fast_forward_motions and (self.busy_arm or self.busy_gripper)
+                self.scene_changed = False
+            moving = self.busy_arm or self.busy_gripper
+            if self.pause_between_goals and not self.watches:  # no goal is waiting on physics
+                wall0, sim0 = self._idle(streams, wall0, sim0)
+                continue
+            fast = self.fast_forward_motions and moving
             now, wall = self.world.time, time.monotonic()
             due = [stream.due(now, wall, fast) for stream in streams]
             due[0] = due[0] and not fast  # no frames while fast-forwarding: rendering costs more than the motion
@@ -177,6 +196,29 @@ class SimWorldNode(Node):
             elif ahead < -0.5:  # fell behind (slow machine): do not try to catch up
                 wall0, sim0 = wall, now
 
+    def _idle(self, streams, wall0: float, sim0: float) -> tuple[float, float]:
+        """One paused turn: publish what is due without stepping, then sleep until the next stream is due or
+        work arrives; the sim clock follows the wall clock (at real_time_factor, 1 when 0)."""
+        rate = self.real_time_factor or 1.0
+        wall = time.monotonic()
+        with self.lock:
+            self.world.time = max(self.world.time, sim0 + (wall - wall0) * rate)
+            now = self.world.time
+        due = [stream.due(now, wall, False) for stream in streams]
+        if any(due):
+            try:
+                self._tick(*due, step=False)
+            except RCLError:
+                self.running = False
+                return wall0, sim0
+            for stream, was_due in zip(streams, due):
+                if was_due:
+                    stream.sent(now, wall)
+        wait = min(max(0.0, (stream.next_sim - now) / rate) for stream in streams)
+        self.wake.wait(min(wait, IDLE_WAKE))
+        self.wake.clear()
+        return wall0, sim0
+
     def _run_sim_calls(self) -> bool:
         """Run the queued calls (scene changes): bodies created off this thread never reach the EGL renderer.
         Returns whether there were any."""
@@ -195,6 +237,7 @@ class SimWorldNode(Node):
         """Run `call` on the simulation thread, under the lock; return its result or raise its exception."""
         done, outcome = threading.Event(), []
         self.sim_calls.put((call, done, outcome))
+        self.wake.set()
         while not done.wait(0.1):
             if not self.running:
                 raise RuntimeError("the simulation stopped")
@@ -202,7 +245,7 @@ class SimWorldNode(Node):
             raise outcome[0]
         return outcome[0]
 
-    def _tick(self, camera: bool, joints: bool, clock: bool) -> None:
+    def _tick(self, camera: bool, joints: bool, clock: bool, step: bool = True) -> None:
         """Publish what is due (stamped with the sim time before the step), then one physics step."""
         frame = None
         with self.lock:
@@ -212,9 +255,12 @@ class SimWorldNode(Node):
             if joints:
                 self._publish_joints(now)
             if camera:
-                frame = self.world.render(noise=self.depth_noise)
-            self.world.step()
-            self._check_watches()
+                rng = np.random.default_rng([self.noise_seed, self.frame_index])
+                self.frame_index += 1
+                frame = self.world.render(noise=self.depth_noise, rng=rng)
+            if step:
+                self.world.step()
+                self._check_watches()
         if frame is not None:
             self._publish_frame(frame, now)
 
@@ -238,6 +284,7 @@ class SimWorldNode(Node):
         done = threading.Event()
         with self.lock:
             self.watches.append((condition, done))
+        self.wake.set()
         while self.running and not done.wait(FEEDBACK_PERIOD):
             while_waiting()
 
@@ -261,21 +308,26 @@ class SimWorldNode(Node):
             result.final_state = self._joint_state_msg()
             handle.abort()
             return result
+        with self.lock:
+            times, positions = spec
+            if times[0] > 0:
+                times, positions = [0.0] + times, [self.world.arm_positions()] + positions
+            path = JointPath(times, positions)
+            error = self._speed_error(path) or self._start_error(path)
+            kinematic = (not error and self.kinematic_free_space and not goal.stop_on_contact
+                         and self.world.gripper.is_open() and not self.world.hand_touches())
+        if error:
+            result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
+            result.final_state = self._joint_state_msg()
+            handle.abort()
+            return result
+        if kinematic:
+            return self._follow_kinematic(handle, path, result)
         self.busy_arm = True
         try:
             with self.lock:
-                times, positions = spec
-                if times[0] > 0:
-                    times, positions = [0.0] + times, [self.world.arm_positions()] + positions
-                path = JointPath(times, positions)
-                error = self._speed_error(path)
-                if not error:
-                    self.world.start_path(path)
-                    start = self.world.time
-            if error:
-                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
-                handle.abort()
-                return result
+                self.world.start_path(path)
+                start = self.world.time
             hand = self.world.hand_links
             state = {"contact": False, "status": ""}
             canceled = threading.Event()
@@ -307,9 +359,9 @@ class SimWorldNode(Node):
             self._until(moving_on, report)
             contact, status = state["contact"], state["status"]
             if not status:
-                t_end = self.world.time + SETTLE_TIME
+                end = self.world.steps + round(SETTLE_TIME / TIMESTEP)
                 target = np.array(positions[-1])
-                self._until(lambda: self.world.time >= t_end or
+                self._until(lambda: self.world.steps >= end or
                             np.max(np.abs(np.array(self.world.arm_positions()) - target)) < TRACKING_TOLERANCE / 5)
                 with self.lock:
                     err = float(np.max(np.abs(np.array(self.world.arm_positions()) - target)))
@@ -317,6 +369,8 @@ class SimWorldNode(Node):
                     status = f"final position off by {err:.3f} rad"
             result.contact = contact
             result.final_state = self._joint_state_msg()
+            with self.lock:
+                result.touched = self.world.hand_touches()
             if status == "canceled":
                 result.message = "canceled"
                 handle.canceled()
@@ -332,6 +386,29 @@ class SimWorldNode(Node):
             return result
         finally:
             self.busy_arm = False
+
+    def _follow_kinematic(self, handle, path: JointPath, result):
+        """A free-space trajectory followed without dynamics (on the simulation thread): ERROR_COLLISION,
+        stopped at the last free configuration, when a link would touch the table or an object."""
+        touched = self._on_sim_thread(lambda: self.world.move_kinematic(path, KINEMATIC_RESOLUTION))
+        result.final_state = self._joint_state_msg()
+        if touched:
+            result.error_code = ExecuteTrajectory.Goal.ERROR_COLLISION
+            result.message = f"arm hit something (the {touched}, kinematic free-space motion)"
+            handle.abort()
+        else:
+            result.message = "done (kinematic free-space motion)"
+            handle.succeed()
+        return result
+
+    def _start_error(self, path: JointPath) -> str:
+        """A path must start where the arm is (within the tracking tolerance), as a real controller checks."""
+        off = np.abs(path.positions[0] - np.array(self.world.arm_positions()))
+        if off.max() > TRACKING_TOLERANCE:
+            j = int(np.argmax(off))
+            return (f"the first point is {off[j]:.3f} rad from the arm's position on {rd.ARM_JOINTS[j]} "
+                    f"(tolerance {TRACKING_TOLERANCE} rad)")
+        return ""
 
     def _speed_error(self, path: JointPath) -> str:
         for k in range(len(path.times) - 1):
@@ -368,21 +445,36 @@ class SimWorldNode(Node):
             result.error_code, result.message = GripperCommand.Goal.ERROR_INVALID_COMMAND, error
             handle.abort()
             return result
+        closing = goal.command == GripperCommand.Goal.CLOSE
+        if not closing and self.kinematic_free_space:
+            def open_kinematic() -> bool:
+                if self.world.gripper.touching():
+                    return False
+                self.world.gripper.reset(goal.mode)
+                return True
+            if self._on_sim_thread(open_kinematic):
+                with self.lock:
+                    result.finger_positions = self.world.gripper.positions()
+                result.message = "opened (kinematic: the hand touched nothing)"
+                handle.succeed()
+                return result
         self.busy_gripper = True
         try:
             with self.lock:
-                start = self.world.time
-                if goal.command == GripperCommand.Goal.CLOSE:
+                start = self.world.steps
+                if closing:
                     self.world.gripper.close(goal.force, goal.mode)
                 else:
                     self.world.gripper.open(goal.mode)
-            closing = goal.command == GripperCommand.Goal.CLOSE
             open_time = (rd.PROXIMAL_RANGE[1] - rd.PROXIMAL_RANGE[0]) / CLOSE_RATE
 
             def finished() -> bool:  # on the simulation thread, after each step
-                elapsed = self.world.time - start
-                return elapsed > GRIPPER_TIMEOUT or (
-                    (elapsed > 0.1 and self.world.gripper.stalled()) if closing else elapsed > min(open_time, 1.0))
+                elapsed = (self.world.steps - start) * TIMESTEP
+                if not closing:
+                    return elapsed > GRIPPER_TIMEOUT or elapsed > min(open_time, 1.0)
+                g = self.world.gripper
+                return elapsed > GRIPPER_TIMEOUT or (elapsed > 0.1 and g.stalled()) or (
+                    min(g.positions()) > TIPS_CROSSED and not g.touching())  # nothing is left to catch
 
             feedback = GripperCommand.Feedback()
 
@@ -394,8 +486,8 @@ class SimWorldNode(Node):
 
             self._until(finished, report)
             if closing:
-                t_end = self.world.time + SQUEEZE_TIME
-                self._until(lambda: self.world.time >= t_end)
+                end = self.world.steps + round(SQUEEZE_TIME / TIMESTEP)
+                self._until(lambda: self.world.steps >= end)
             with self.lock:
                 result.finger_positions = self.world.gripper.positions()
                 result.contact = bool(self.world.gripper.touching())
@@ -419,6 +511,8 @@ class SimWorldNode(Node):
                 self.world.reset_robot()
             else:
                 raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
+            self.noise_seed, self.frame_index, self.scene_changed = request.seed, 0, True
+            response.stamp = time_msg(self.world.time)
             for key, placed in self.world.objects.items():
                 pos, orn = self.world.object_pose(placed)
                 pose = Pose()
@@ -452,7 +546,6 @@ class SimWorldNode(Node):
                 self.world.place(spec, pose.position.x, pose.position.y, orientation=(o.x, o.y, o.z, o.w))
             else:
                 self.world.place(spec)
-        self.placed = bool(specs)
 
     def destroy_node(self) -> None:
         self.running = False

@@ -7,7 +7,8 @@ nodes:
   - name: sim_world
     node: sim_world
     params: ../sim.yaml
-    parameters: {real_time_factor: 1.0, fast_forward_motions: true, camera_rate: 2.0}
+    parameters: {real_time_factor: 1.0, fast_forward_motions: true, pause_between_goals: true,
+                 kinematic_free_space: true, camera_rate: 2.0}
   - name: perception
     node: perception
     params: ../perception.yaml

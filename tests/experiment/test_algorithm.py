@@ -6,6 +6,7 @@ current checkpoint, as the policy server does.
 """
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,10 @@ class SyntheticExecutor:
 
     def use_model(self, checkpoint: Path) -> None:
         self.model = load_checkpoint(checkpoint).model
+
+    def run_trials(self, trials, sampling):
+        for trial in trials:
+            yield self.run_trial(trial, sampling(trial))
 
     def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
         if self.kill_after is not None and len(self.calls) == self.kill_after:
@@ -113,3 +118,16 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(profile, tmp_pat
     Algorithm1(profile, plan, tmp_path, second, done, lambda *a: None).run()
     assert sorted(first.calls + second.calls) == list(range(len(plan)))  # none lost, none twice
     assert (tmp_path / "checkpoints" / "stage_1.pt").stat().st_mtime_ns == stage1  # trained once
+
+
+@pytest.mark.parametrize("change", [{"epochs": 2}, {"lr": 5e-4}, {"batch_size": 16}])
+def test_changed_training_settings_retrain_every_stage(profile, tmp_path, change):
+    _, first, _, _ = run(profile, tmp_path, SyntheticExecutor())
+    trained = {k: (tmp_path / "checkpoints" / f"stage_{k}.pt").stat().st_mtime_ns for k in range(7)}
+    changed = replace(profile, train=replace(profile.train, **change))
+    second = SyntheticExecutor()
+    run(changed, tmp_path, second, first.done)
+    assert second.calls == []  # same trials, new models
+    for k in range(7):
+        path = tmp_path / "checkpoints" / f"stage_{k}.pt"
+        assert path.stat().st_mtime_ns != trained[k] and load_checkpoint(path).train == changed.train

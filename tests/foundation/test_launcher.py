@@ -137,6 +137,50 @@ def test_single_process_mode_runs_and_stops_cleanly(tmp_path, ros_env, ros_node,
     assert (bag / "metadata.yaml").exists()
 
 
+class HeldStart:
+    """The recorder as a node process (tests/foundation/held_start.py) whose constructor waits, after it logged
+    "recording ...", until release(): signals sent in between reach it exactly while it is starting."""
+
+    def __init__(self, tmp_path: Path, env: dict) -> None:
+        self.go = tmp_path / "go"
+        self.bags = tmp_path / "bags"
+        self.process = subprocess.Popen(
+            [sys.executable, str(Path(__file__).with_name("held_start.py")), str(self.go), "--ros-args",
+             "--params-file", str(CONFIG / "demo" / "recorder.yaml"), "-p", f"bag_dir:={self.bags}"],
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+        )
+        self.lines: list[str] = []
+        threading.Thread(target=lambda: self.lines.extend(iter(self.process.stdout.readline, "")), daemon=True).start()
+        deadline = time.monotonic() + 30
+        while "held\n" not in self.lines:
+            assert time.monotonic() < deadline and self.process.poll() is None, "".join(self.lines)
+            time.sleep(0.02)
+        assert any("recording 4 topics" in line for line in self.lines)
+
+    def release(self) -> int:
+        self.go.touch()
+        return self.process.wait(30)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_while_a_node_starts_stops_it_once_started_and_closes_its_bag(sig, tmp_path, ros_env):
+    held = HeldStart(tmp_path, ros_env)
+    held.process.send_signal(sig)
+    time.sleep(0.2)  # the signal is handled while the constructor still waits
+    assert held.release() == 0, "".join(held.lines)
+    (bag,) = held.bags.iterdir()
+    assert (bag / "metadata.yaml").exists(), "".join(held.lines)
+    assert any("closed" in line for line in held.lines)
+
+
+def test_second_signal_while_a_node_starts_exits_1_naming_it(tmp_path, ros_env):
+    held = HeldStart(tmp_path, ros_env)
+    held.process.send_signal(signal.SIGINT)
+    held.process.send_signal(signal.SIGTERM)  # as the launcher does when SIGINT did not stop a node in time
+    assert held.process.wait(30) == 1, "".join(held.lines)
+    assert "error: recorder: interrupted while starting, what it had opened is not closed\n" in held.lines
+
+
 @pytest.mark.parametrize("graph_text, message", [
     ("nodes: [ {name: a, node: recorder", "malformed YAML"),
     ("nodes: 3", "expected a mapping with a non-empty 'nodes' list"),

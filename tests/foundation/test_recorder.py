@@ -105,9 +105,10 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
 
     seen: list[Image] = []
     ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", seen.append, 100)
-    recorder, _ = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage, flush_period=0.5),
-                                camera_subscribers=2)
-    assert spin_until(ros_node, lambda: len(seen) >= 45, 30)
+    recorder, camera = record_stream(start_node, ros_node, spin_until,
+                                     recorder_params(tmp_path, storage, flush_period=0.5), camera_subscribers=2)
+    assert camera.wait(30) == 0  # every frame delivered (the camera waits for the acknowledgements)
+    spin_until(ros_node, lambda: False, 2 * 0.5)  # two flush periods: what was written is on disk
     os.killpg(recorder.pid, signal.SIGKILL)
     recorder.wait(5)
     bag = tmp_path / "bags" / "rec"
@@ -118,5 +119,6 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
         trials = [reader.deserialize(raw, c.msgtype).trial_id for c, _, raw in
                   reader.messages([c for c in reader.connections if c.topic == "/cassl/trials"])]
     assert trials == list(range(TRIALS))  # flushed after each record: none lost
-    # at most flush_period (0.5 s, 15 frames) of images lost, plus a few frames of delivery lag
-    assert counts["/head_camera/rgb/image_raw"] >= len(seen) - 20
+    # what came more than a flush period before the kill is on disk: here the whole stream, bar the
+    # last flush period's worth (0.5 s, 15 frames) should the writer lag behind on a busy machine
+    assert counts["/head_camera/rgb/image_raw"] >= FRAMES - 15

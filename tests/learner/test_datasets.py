@@ -36,7 +36,7 @@ def trial(store, session="s1", trial_id=0, success=True, outcome=0, design_row=-
         crop_roi=roi(x_offset=100, y_offset=200, height=40, width=50, do_rectify=False), patch_x=125, patch_y=220,
         controls=controls, sampling_rules=np.zeros(6, dtype=np.uint8), grasp_pose=pose, model_id="",
         success=success, outcome=outcome, failure_detail="", perception_time=0.0, policy_time=0.0,
-        planning_time=0.0, execution_time=0.0, total_time=0.0,
+        planning_time=0.0, execution_time=0.0, total_time=0.0, robot="",
     )
 
 

@@ -23,7 +23,7 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
-from cassl.experiment.plan import CURRICULUM, EVALUATION, experiment_plan  # noqa: E402
+from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.orchestrator.node import object_splits  # noqa: E402
@@ -141,3 +141,54 @@ def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_pa
     assert _trial_ids(closed_bags(out / "bags")) == expected  # Set B: 10 objects x 1 trial, greedy with M6
     evaluation = json.loads((out / "evaluation.json").read_text())
     assert set(evaluation) == {"M6"} and evaluation["M6"]["B"]["trials"] == len(expected)
+
+
+def _records(bags: list[Path]) -> list:
+    with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
+        connections = [c for c in reader.connections if c.topic == "/cassl/trials"]
+        return [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]
+
+
+def test_two_robots_killed_and_resumed_record_every_trial_once_as_one_robot_did(resumed_run, tmp_path):
+    """`cassl collect --robots 2`: SIGKILLed after 20 trials, run again to the end; every planned trial is in
+    the bags exactly once, both robots ran some, and each trial did exactly what it did on the one robot of
+    the experiment run (same detection, patch, controls, grasp pose and outcome: a trial depends on its plan
+    entry alone, not on the robot, on what that robot ran before, or on the kill)."""
+    one_robot_dir, _, _, code = resumed_run
+    assert code == 0
+    run_dir, log = tmp_path / "two", tmp_path / "two.log"
+    domain, lock = claim_domain_id()
+    env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
+    command = [sys.executable, "-m", "cassl.cli", "collect", "--profile", "smoke", "--robots", "2",
+               "--run-dir", str(run_dir), "--domain-id", str(domain)]
+    try:
+        first = subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                                 start_new_session=True)
+        reached = _wait_for_line(first, log, re.compile(r"\(20/\d+ in all\)"), RUN_TIMEOUT)
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+        first.wait(30)
+        assert reached, log.read_text()[-3000:]
+        time.sleep(2)
+        second = subprocess.run(command, env=env, capture_output=True, text=True, timeout=RUN_TIMEOUT)
+    finally:
+        lock.close()
+    assert second.returncode == 0, second.stdout[-3000:]
+    plan = [t for t in experiment_plan(load_profile("smoke"), object_splits) if t.phase == SENSITIVITY]
+    two = _records(closed_bags(run_dir / "bags"))
+    ids = [m.trial_id for m in two]
+    assert sorted(ids) == [t.trial_id for t in plan]  # every planned trial, none twice
+    assert {m.robot for m in two} == {"/robot_0", "/robot_1"}
+    one = {m.trial_id: m for m in _records(closed_bags(one_robot_dir / "bags")) if m.phase == SENSITIVITY}
+    assert {m.robot for m in one.values()} == {""}
+    for m in two:
+        assert _what_happened(m) == _what_happened(one[m.trial_id]), (m.trial_id, m.failure_detail)
+
+
+def _what_happened(m) -> tuple:
+    """What a trial saw and did: its detection, patch, controls, grasp pose and outcome (the judge's rise
+    for a slip; other failure details hold timings)."""
+    box, g, c = m.detection.bbox, m.grasp_pose.position, m.controls
+    return (m.object_id, box.x_offset, box.y_offset, box.width, box.height, m.detection.height_pc, m.patch_x,
+            m.patch_y, c.theta, c.alpha, c.beta, c.height, c.mode, c.force, g.x, g.y, g.z, m.outcome,
+            m.failure_detail if m.outcome == 2 else "")

@@ -1,6 +1,7 @@
 """The perception node over DDS, fed frames rendered by the sim in the test process: learns the background,
 detects a placed object (checked against the sim's segmentation), publishes the debug image, re-learns on
-request, and reports a learning timeout."""
+request (from the next frames, or from those stamped after a given time, received already or not), and
+reports a learning timeout."""
 
 from pathlib import Path
 
@@ -10,10 +11,10 @@ from builtin_interfaces.msg import Time
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from scenes import iou, place_scene, truths
 from sensor_msgs.msg import CameraInfo, Image
-from std_srvs.srv import Trigger
 
 from cassl.image_conversion import from_image_msg, to_image_msg
 from cassl_msgs.msg import DetectedObjects
+from cassl_msgs.srv import LearnBackground
 from cassl_sim.world import TABLE_HEIGHT, SimWorld
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "perception.yaml"
@@ -92,10 +93,10 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     assert image.shape == (480, 640, 3)
 
     # re-learn with the object in place: it becomes background
-    learn = ros_node.create_client(Trigger, "/perception/learn_background")
+    learn = ros_node.create_client(LearnBackground, "/perception/learn_background")
     assert spin_until(ros_node, learn.service_is_ready, 10)
     spin_until(ros_node, lambda: False, 1.0)
-    future = learn.call_async(Trigger.Request())
+    future = learn.call_async(LearnBackground.Request())
     assert _stream(ros_node, spin_until, camera, scene * 4, future.done)
     assert future.result().success, future.result().message
     received.clear()
@@ -103,7 +104,46 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     assert all(len(m.objects) == 0 for m in received)
 
     # no frames: the service says so after learn_timeout
-    future = learn.call_async(Trigger.Request())
+    future = learn.call_async(LearnBackground.Request())
     assert spin_until(ros_node, future.done, 10)
     assert not future.result().success and "within 3.0 s" in future.result().message
+    assert process.poll() is None
+
+
+def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, start_node, ros_node, spin_until):
+    """Frames with an object stamped before `after` are not learned (the object stays foreground); frames
+    received before the request but stamped after `after` are learned without waiting for new ones."""
+    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 3.0, "learn_on_start": False})
+    camera = Camera(ros_node, world)
+    received: list[DetectedObjects] = []
+    ros_node.create_subscription(DetectedObjects, "/perception/objects", received.append, 10)
+    learn = ros_node.create_client(LearnBackground, "/perception/learn_background")
+    assert spin_until(ros_node, learn.service_is_ready, 30), start_node.output(process)
+    spin_until(ros_node, lambda: ros_node.count_subscribers("/head_camera/rgb/image_raw") > 0, 10)
+    spin_until(ros_node, lambda: False, 1.0)
+    world.clear_objects()
+    empty = [world.render(noise=True) for _ in range(5)]
+    place_scene(world, np.random.default_rng(7), 1)
+    scene = [world.render(noise=True) for _ in range(3)]
+
+    for frame in scene:  # stamped 1..3: before `after`
+        camera.publish(frame)
+        spin_until(ros_node, lambda: False, 0.15)
+    future = learn.call_async(LearnBackground.Request(after=Time(sec=camera.count)))
+    assert _stream(ros_node, spin_until, camera, empty, future.done)  # stamped 4..8: learned
+    assert future.result().success, future.result().message
+    received.clear()
+    assert _stream(ros_node, spin_until, camera, scene, lambda: any(m.objects for m in received))
+
+    # the frames stamped after `after` came before the request: learned from what perception kept
+    first = camera.count
+    for frame in scene * 2:
+        camera.publish(frame)
+        spin_until(ros_node, lambda: False, 0.15)
+    assert spin_until(ros_node, lambda: received and received[-1].header.stamp.sec == camera.count, 5)
+    future = learn.call_async(LearnBackground.Request(after=Time(sec=first)))
+    assert spin_until(ros_node, future.done, 5) and future.result().success, future.result().message
+    received.clear()
+    assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
+    assert all(len(m.objects) == 0 for m in received)  # the object is background now
     assert process.poll() is None

@@ -6,6 +6,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from cassl_msgs.srv import GetGraspPolicy
 from policy_helpers import BOX, SCENE
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -47,10 +48,26 @@ def subscribe(node):
     return got
 
 
+STARTED: list[subprocess.Popen] = []
+
+
+@pytest.fixture(autouse=True)
+def no_replay_left():
+    """A replay a failed test left running would publish into the next test's domain: kill it."""
+    yield
+    while STARTED:
+        process = STARTED.pop()
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait(10)
+
+
 def replay(tmp_path, ros_env, *args):
-    return subprocess.Popen([sys.executable, "-m", "cassl.cli", "replay", str(tmp_path / "bag"), "--wait-for", "1",
-                             *args], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True)
+    process = subprocess.Popen([sys.executable, "-m", "cassl.cli", "replay", str(tmp_path / "bag"), "--wait-for",
+                                "1", *args], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               start_new_session=True)
+    STARTED.append(process)
+    return process
 
 
 def test_replay_publishes_the_camera_frames_in_time(tmp_path, ros_env, ros_node, spin_until):

@@ -11,6 +11,7 @@ to feed perception and the policy server without the sim. Runs in the caller's R
 from __future__ import annotations
 
 import argparse
+import signal
 import importlib
 import time
 from pathlib import Path
@@ -78,7 +79,8 @@ def publish(reader, connections: list, args: argparse.Namespace) -> int:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)  # Ctrl-C: KeyboardInterrupt
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C: KeyboardInterrupt, even when started
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)  # with SIGINT ignored (a background job)
     node = rclpy.create_node("cassl_replay")
     try:
         qos = QoSProfile(depth=args.qos_depth, reliability=ReliabilityPolicy.RELIABLE)

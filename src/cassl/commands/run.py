@@ -18,6 +18,7 @@ from cassl.commands.report import write_report
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import Launcher
+from cassl.launch.robots import robot_namespaces, with_robots
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 
@@ -31,6 +32,14 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+    parser.add_argument("--robots", type=_robots, default=1,
+                        help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
+
+
+def _robots(text: str) -> int:
+    if not text.isdigit() or not 1 <= int(text) <= 16:
+        raise argparse.ArgumentTypeError(f"--robots takes a number of robots from 1 to 16, not '{text}'")
+    return int(text)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -47,9 +56,10 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
         "recorder": {"bag_name": bag},
         "policy_server": {"n_patches": profile.n_patches, "epsilon_post": profile.epsilon_post,
                           "epsilon_pre": profile.epsilon_pre},
-        "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag, **orchestrator},
+        "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
+                         "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    graph = load_graph(GRAPH)
+    graph = with_robots(load_graph(GRAPH), args.robots)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)
@@ -58,7 +68,7 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     if domain is None:
         domain, lock = claim_domain_id()
     print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
-          f"bag bags/{bag}, ROS_DOMAIN_ID {domain}", flush=True)
+          f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}", flush=True)
     try:
         code = Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
     finally:

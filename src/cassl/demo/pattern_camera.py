@@ -7,6 +7,7 @@ so a recording can be checked frame by frame with pattern_frame(i).
 
 from __future__ import annotations
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
@@ -17,9 +18,12 @@ from cassl.image_conversion import camera_info_msg, to_image_msg
 from cassl.ros_time import time_msg
 
 
+ACK_TIMEOUT = 10.0  # s a finished camera waits for its last frames to be delivered
+
+
 class PatternCamera(Node):
     """Publishes `count` frames at `rate` Hz, once `wait_for_subscribers` subscribers listen to the
-    RGB image, then exits.
+    RGB image, then exits once its subscribers have acknowledged every frame (at most ACK_TIMEOUT s).
 
     count 0 publishes until stopped.
     """
@@ -45,6 +49,8 @@ class PatternCamera(Node):
     def publish_frame(self) -> None:
         """Publish the next frame, or stop the timer once `count` frames are out."""
         if self.count and self.index >= self.count:
+            for publisher in (self.rgb_pub, self.depth_pub, self.info_pub):  # exiting drops what is undelivered
+                publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
             raise NodeFinished(0)
         if self.index == 0 and self.rgb_pub.get_subscription_count() < self.wait_for:
             return

@@ -5,6 +5,8 @@
         collect d_k with the stage policy of M_{k-1}; D = {D, d_k}; fine-tune M_k on D (d_k drawn 2.5x)
     evaluate the chosen models on the test sets
 
+A step's trials may run on several robots at once (the executor's business: records come back as they
+finish); the stage logic is global: a stage trains only when all of its trials are in.
 Every step is resumable: trials already in `done` (read back from the run's bags) are not run again,
 and a stage's checkpoint is reused when it was trained on exactly the data the stage has now.
 Outputs in the run folder: indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json.
@@ -13,7 +15,7 @@ Outputs in the run folder: indices.json, curriculum.json, checkpoints/stage_K.pt
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -45,8 +47,10 @@ class Sampling:
 
 
 class TrialExecutor(Protocol):
-    def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
-        """Run one trial and record it; a trial that could not run is recorded with its reason, not raised."""
+    def run_trials(self, trials: Sequence[PlannedTrial],
+                   sampling: Callable[[PlannedTrial], Sampling]) -> Iterable[TrialRecord]:
+        """Run and record the trials, yielding each record as its trial ends (in any order); a trial that could
+        not run is recorded with its reason, not raised."""
 
     def use_model(self, checkpoint: Path) -> None:
         """Make the policy answer with this checkpoint from now on."""
@@ -90,15 +94,18 @@ class Algorithm1:
         return sobol_design(self.profile.sobol_n, self.profile.seed)
 
     def _collect(self, label: str, trials: list[PlannedTrial], sampling: Callable[[PlannedTrial], Sampling]):
-        records = []
-        for n, trial in enumerate(trials):
-            record = self.done.get(trial.trial_id)
-            if record is None:
-                record = self.executor.run_trial(trial, sampling(trial))
-                self.done[trial.trial_id] = record
-            records.append(record)
-            self.progress(label, n + 1, len(trials), sum(r.success for r in records))
-        return records
+        """The step's records in plan order: those already done, and the rest run now."""
+        ours = {t.trial_id for t in trials}
+        finished = [self.done[t.trial_id] for t in trials if t.trial_id in self.done]
+        if finished:
+            self.progress(label, len(finished), len(trials), sum(r.success for r in finished))
+        for record in self.executor.run_trials([t for t in trials if t.trial_id not in self.done], sampling):
+            if record.trial_id not in ours:
+                raise RuntimeError(f"the executor returned trial {record.trial_id}, not one of step {label}")
+            self.done[record.trial_id] = record
+            finished.append(record)
+            self.progress(label, len(finished), len(trials), sum(r.success for r in finished))
+        return [self.done[t.trial_id] for t in trials]
 
     def _curriculum(self, design, batch: list[TrialRecord]) -> Curriculum:
         y = design_outcomes(batch, len(design))
@@ -124,12 +131,12 @@ class Algorithm1:
         return self.run_dir / "checkpoints" / f"stage_{stage}.pt"
 
     def _train(self, stage: int, records: list[TrialRecord], curriculum: Curriculum) -> None:
-        """M_stage on the records so far, fine-tuned from M_{stage-1}; kept if already trained on this data."""
+        """M_stage on the records so far, fine-tuned from M_{stage-1}; kept if trained on this data and config."""
         config = self.profile.train
         data = build_dataset(records, config.network.input_size)
         path = self._checkpoint(stage)
         try:
-            if load_checkpoint(path, expect=config.network).data_digest == data.digest():
+            if load_checkpoint(path, expect=config.network).trained_as(config, data.digest()):
                 return
         except CheckpointError:
             pass

@@ -16,6 +16,35 @@ from rclpy.client import Client
 from rclpy.task import Future
 
 
+class SafeActionClient(ActionClient):
+    """An ActionClient whose goal, result and cancel requests may be sent from any thread.
+
+    rclpy 7.1's ActionClient sends a request and only then files its sequence number; a response the
+    executor takes in between is dropped ("Ignoring unexpected goal response") and its future never
+    completes. Here sending and filing happen under one lock that the executor's handling of responses
+    also takes."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._requests_lock = threading.RLock()
+
+    def send_goal_async(self, goal, feedback_callback=None, goal_uuid=None):
+        with self._requests_lock:
+            return super().send_goal_async(goal, feedback_callback, goal_uuid)
+
+    def _get_result_async(self, goal_handle):
+        with self._requests_lock:
+            return super()._get_result_async(goal_handle)
+
+    def _cancel_goal_async(self, goal_handle):
+        with self._requests_lock:
+            return super()._cancel_goal_async(goal_handle)
+
+    async def execute(self, taken_data):
+        with self._requests_lock:
+            await super().execute(taken_data)
+
+
 class NodeTimeout(Exception):
     """A node did not answer in time on any try."""
 

@@ -4,27 +4,30 @@ One trial, node by node (docs/orchestrator.md has the table, with timeouts and o
   sim_world /sim/scene RESET -> perception /perception/learn_background (on the first trial, and after a
   detection other than one object) -> /sim/scene PLACE -> the first /perception/objects after the placement
   -> controls (the design row, or policy_server /policy/get_grasp) -> grasp poses (cassl_planner.grasp) ->
-  planner /planner/plan to the pre-grasp -> sim_world arm action there -> the straight approach (IK along
-  the line), a guarded move -> gripper action CLOSE -> the straight lift and a hold -> judge: did the object
-  rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
-Every failure ends the trial with its outcome; the record is published all the same.
+  planner /planner/plan to the pre-grasp (seeded with the trial's seed) -> sim_world arm action there, while
+  the gripper opens in the controls' mode -> the straight approach (IK along the line), a guarded move, and
+  a back-off when it stopped on the table -> gripper action CLOSE -> the straight lift and a hold -> judge:
+  did the object rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
+Every failure ends the trial with its outcome; the record is published all the same. A robot's topics,
+services and actions live under its namespace (`/robot_i`, or the root for a graph of one robot); the
+policy server and /cassl/trials are shared.
 """
 
 from __future__ import annotations
 
+import threading
 import time
 import traceback
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
-from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
-from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl.experiment.algorithm import Sampling
@@ -32,21 +35,21 @@ from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.profile import Profile
 from cassl.image_conversion import from_image_msg
 from cassl.orchestrator import records
-from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected
+from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionClient
 from cassl.orchestrator.sensors import Sensors
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.datasets import TRIALS_TOPIC, TrialRecord, record_from_message
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
-from cassl_msgs.srv import GetGraspPolicy, LoadPolicy, PlanArm, SceneCommand
+from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
 from cassl_planner.chain import tcp_chain
 from cassl_planner.grasp import grasp_poses_at_pixel
 from cassl_planner.ik import ArmIK, line_waypoints
 from cassl_sim import robot_description as rd
 from cassl_sim.camera import Intrinsics
 from cassl_sim.objects import canonical_yaw
-from cassl_sim.trial import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED
+from cassl_sim.trial import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl_sim.world import WORKSPACE
 
 POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY}
@@ -59,6 +62,7 @@ LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
 SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
 _TCP_CHAIN = tcp_chain()
+STAMP_EPSILON = 1e-6  # s: a scene's first frame is stamped at its change's time or later
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
 
 
@@ -92,6 +96,11 @@ def arm_positions(state: JointState) -> np.ndarray:
     return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
 
 
+def plan_seed(trial: PlannedTrial) -> int:
+    """The planner seed of a trial (> 0: PlanArm's seed 0 means unseeded)."""
+    return trial.seed % (2 ** 32 - 1) + 1
+
+
 def line_trajectory(waypoints: np.ndarray, speed: float) -> JointTrajectory:
     """Waypoints of a straight TCP line timed for `speed` m/s of the TCP, slower where a joint would exceed
     JOINT_SPEED_SHARE of its velocity limit; the first point (t = 0) is where the arm is."""
@@ -107,11 +116,13 @@ def line_trajectory(waypoints: np.ndarray, speed: float) -> JointTrajectory:
 
 
 class GraphExecutor:
-    """Runs planned trials through the graph and publishes their records; call from a worker thread."""
+    """Runs planned trials on one robot of the graph (its nodes under `namespace`) and publishes their
+    records with `publish` (GraspTrial -> None); call from one worker thread."""
 
-    def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts,
-                 replan_budget: float = 0.0) -> None:
-        self.session, self.replan_budget = session, replan_budget
+    def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
+                 replan_budget: float = 0.0, namespace: str = "") -> None:
+        self.session, self.replan_budget, self.robot = session, replan_budget, namespace
+        self.publish = publish
         self.log = node.get_logger()
         self.timeouts = timeouts.capped(profile.trial_timeout_s)
         self.calls = Caller(profile.trial_timeout_s, profile.retries)
@@ -120,22 +131,24 @@ class GraphExecutor:
         group = ReentrantCallbackGroup()
         images = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
         s = self.sensors
-        node.create_subscription(Image, "/head_camera/rgb/image_raw", s.on_rgb, images, callback_group=group)
-        node.create_subscription(Image, "/head_camera/depth_registered/image_raw", s.on_depth, images,
+        ns = namespace
+        node.create_subscription(Image, f"{ns}/head_camera/rgb/image_raw", s.on_rgb, images, callback_group=group)
+        node.create_subscription(Image, f"{ns}/head_camera/depth_registered/image_raw", s.on_depth, images,
                                  callback_group=group)
-        node.create_subscription(CameraInfo, "/head_camera/rgb/camera_info", s.on_info, images, callback_group=group)
-        node.create_subscription(JointState, "/joint_states", s.on_joints, 10, callback_group=group)
-        node.create_subscription(DetectedObjects, "/perception/objects", s.on_detections, 10, callback_group=group)
-        self.scene = node.create_client(SceneCommand, "/sim/scene", callback_group=group)
-        self.learn = node.create_client(Trigger, "/perception/learn_background", callback_group=group)
+        node.create_subscription(CameraInfo, f"{ns}/head_camera/rgb/camera_info", s.on_info, images,
+                                 callback_group=group)
+        node.create_subscription(JointState, f"{ns}/joint_states", s.on_joints, 10, callback_group=group)
+        node.create_subscription(DetectedObjects, f"{ns}/perception/objects", s.on_detections, 10,
+                                 callback_group=group)
+        self.scene = node.create_client(SceneCommand, f"{ns}/sim/scene", callback_group=group)
+        self.learn = node.create_client(LearnBackground, f"{ns}/perception/learn_background", callback_group=group)
         self.policy = node.create_client(GetGraspPolicy, "/policy/get_grasp", callback_group=group)
         self.load = node.create_client(LoadPolicy, "/policy/load", callback_group=group)
-        self.planner = node.create_client(PlanArm, "/planner/plan", callback_group=group)
-        self.arm = ActionClient(node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory",
+        self.planner = node.create_client(PlanArm, f"{ns}/planner/plan", callback_group=group)
+        self.arm = SafeActionClient(node, ExecuteTrajectory, f"{ns}/arm_controller/follow_joint_trajectory",
                                 callback_group=group)
-        self.gripper = ActionClient(node, GripperCommand, "/gripper_controller/command", callback_group=group)
-        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-        self.trials = node.create_publisher(GraspTrial, TRIALS_TOPIC, reliable)
+        self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper_controller/command", callback_group=group)
+        self.hand = ThreadPoolExecutor(1, thread_name_prefix=f"gripper{ns.replace('/', '_')}")  # beside the arm
         self.camera_position, self.camera_rotation = rd.camera_pose()
         self.background_stale = True  # learned on the first trial, and again after a detection other than one object
 
@@ -149,7 +162,8 @@ class GraphExecutor:
     def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
         msg = GraspTrial(session=self.session, trial_id=trial.trial_id, phase=trial.phase, stage=trial.stage,
                          design_row=trial.design_row, seed=trial.seed, object_id=trial.object_id,
-                         dimension=sampling.stage_dimension if sampling.mode == "cassl_stage" else "")
+                         dimension=sampling.stage_dimension if sampling.mode == "cassl_stage" else "",
+                         robot=self.robot)
         msg.header.frame_id = BASE_FRAME
         choice = samplers.quasi_random(sampling.values) if sampling.mode == "quasi_random" else records.UNCHOSEN
         msg.controls, msg.sampling_rules = records.controls_msg(choice), [int(r) for r in choice.rules]
@@ -168,24 +182,23 @@ class GraphExecutor:
             msg.outcome, msg.failure_detail = GraspTrial.OUTCOME_ERROR, f"{type(e).__name__}: {e}"
         msg.total_time = time.perf_counter() - start
         msg.header.stamp = time_msg(self.sensors.clock)
-        self.trials.publish(msg)
+        self.publish(msg)
         return record_from_message(msg)
 
     # ---- one trial ----------------------------------------------------------------------------------------
     def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:
         t = self.timeouts
-        self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
+        reset = self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
         if self.background_stale:
-            self._learn_background()
+            self._learn_background(to_seconds(reset.stamp))
         place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=[trial.object_id],
                                      seed=trial.seed)
         if trial.placement != "random":
             place.poses = [records.yaw_pose(*PLACE_CENTRE, canonical_yaw(trial.placement))]
-        t_before = self.sensors.clock  # the sim's first frame of the new scene may arrive before its answer
-        placed = self._scene(place)
+        placed = self._scene(place)  # the new scene's first frame may arrive before this answer
         msg.object_pose = placed.poses[0]
         placed_at = time.perf_counter()
-        seen = self.sensors.detection_after(t_before, t.detection)
+        seen = self.sensors.detection_after(to_seconds(placed.stamp) - STAMP_EPSILON, t.detection)
         msg.perception_time = time.perf_counter() - placed_at
         self.background_stale = seen is None or len(seen[0].objects) != 1
         if seen is None:
@@ -205,30 +218,40 @@ class GraphExecutor:
                                      c.height, c.alpha, c.beta, c.theta)
         msg.grasp_pose = records.pose(poses.grasp, poses.quaternion)
 
-        joints = self.sensors.joints
+        joints = self.sensors.joints_after(to_seconds(reset.stamp) - STAMP_EPSILON, t.detection)  # after the reset
         if joints is None:
-            raise NodeTimeout("no /joint_states")
-        to_pre = self._plan(joints, poses.pre_grasp, poses.quaternion, detections, msg)
+            raise NodeTimeout(f"no {self.robot}/joint_states after the reset within {t.detection:g} s")
+        to_pre = self._plan(joints, poses.pre_grasp, poses.quaternion, detections, obj, plan_seed(trial), msg)
         q_pre = to_pre.trajectory.points[-1].positions
         approach = line_waypoints(self.ik, q_pre, poses.approach(LINE_STEPS)[1:], poses.rotation)
         if approach is None:
             raise TrialFailed(GraspTrial.OUTCOME_UNREACHABLE, "no IK solution along the approach line")
-        self._move(to_pre.trajectory, False, msg, "to the pre-grasp")
+        opening = self.hand.submit(self._gripper, GripperCommand.Goal(command=GripperCommand.Goal.OPEN, mode=c.mode),
+                                   msg, False)  # the fingers take the mode's spread while the arm moves
+        try:
+            self._move(to_pre.trajectory, False, msg, "to the pre-grasp")
+        finally:
+            opening.result()
         stopped = self._move(line_trajectory(approach, APPROACH_SPEED), True, msg, "on approach", True)
+        if "table" in stopped.touched:  # back off so the fingertips can sweep (as cassl_sim.trial does)
+            self._back_off(stopped.final_state, poses, msg)
         closed = self._gripper(GripperCommand.Goal(command=GripperCommand.Goal.CLOSE, mode=c.mode, force=c.force), msg)
         if not (closed.contact or closed.held):
             raise TrialFailed(GraspTrial.OUTCOME_MISSED, "no finger touches anything after closing")
-        self._move(self._lift(stopped.final_state), False, msg, "while lifting", True)
+        # the squeeze may have pushed the arm: lift from a joint state stamped after the close
+        after_close = self.sensors.joints_after(self.sensors.clock, t.detection)
+        if after_close is None:
+            raise NodeTimeout(f"no {self.robot}/joint_states after closing within {t.detection:g} s")
+        self._move(self._lift(after_close), False, msg, "while lifting", True)
         rise = self._object_rise(msg.object_pose.position.z)
         if rise < LIFT_HEIGHT / 2:
             raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
 
-    def _learn_background(self) -> None:
-        """Perception learns the empty table from frames after the reset (its frames of the old scene are old)."""
-        t = self.timeouts
-        if self.sensors.frame_after(self.sensors.clock, t.detection) is None:
-            raise NodeTimeout(f"no camera image within {t.detection:g} s")
-        learned = self.calls.service(self.learn, Trigger.Request(), t.learn_background)
+    def _learn_background(self, reset_at: float) -> None:
+        """Perception learns the empty table from the reset's first frames (the first stamped at `reset_at`):
+        the same frames, noise included, whenever and on whichever robot it is learned."""
+        request = LearnBackground.Request(after=time_msg(reset_at - STAMP_EPSILON))
+        learned = self.calls.service(self.learn, request, self.timeouts.learn_background)
         if not learned.success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"perception: {learned.message}")
         self.background_stale = False
@@ -263,12 +286,15 @@ class GraphExecutor:
             return Intrinsics()
         return Intrinsics(info.width, info.height, info.k[0], info.k[4], info.k[2], info.k[5])
 
-    def _plan(self, start: JointState, position, quaternion, obstacles: DetectedObjects,
-              msg: GraspTrial) -> PlanArm.Response:
+    def _plan(self, start: JointState, position, quaternion, obstacles: DetectedObjects, target: DetectedObject,
+              seed: int, msg: GraspTrial) -> PlanArm.Response:
+        """To the pre-grasp around the detections; the hand may enter the target's box (the box is the bbox's
+        footprint grown, up to twice the object's: the open fingers reach over it as they come to grasp)."""
         goal = PoseStamped()
         goal.header.frame_id = BASE_FRAME
         goal.pose = records.pose(position, quaternion)
-        request = PlanArm.Request(start=start, goal_pose=goal, obstacles=obstacles)
+        request = PlanArm.Request(start=start, goal_pose=goal, obstacles=obstacles, allowed_contacts=[str(target.id)],
+                                  seed=seed)
         t0 = time.perf_counter()
         response = self.calls.service(self.planner, request, self.timeouts.plan)
         if response.result == PlanArm.Request.RESULT_NO_PLAN and self.replan_budget > 0:  # out of time, not of ways
@@ -299,9 +325,19 @@ class GraphExecutor:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"arm {what}: {result.message}")
         return result
 
+    def _back_off(self, state: JointState, poses, msg: GraspTrial) -> None:
+        """TABLE_BACKOFF back along the approach axis from where the guarded approach stopped on the table
+        (the open fingertips first swing down as they close); none where no straight line exists."""
+        q_now = arm_positions(state)
+        position, rotation = self.ik.chain.pose(q_now)
+        line = np.linspace(position, position - poses.axis * TABLE_BACKOFF, 3)[1:]
+        waypoints = line_waypoints(self.ik, q_now, line, rotation)
+        if waypoints is not None:
+            self._move(line_trajectory(waypoints, APPROACH_SPEED), False, msg, "backing off the table", True)
+
     def _lift(self, state: JointState) -> JointTrajectory:
-        """Straight up LIFT_HEIGHT from where the approach stopped (IK along the line), else up by the shoulder;
-        then HOLD_TIME still at the top (as cassl_sim.trial), so the judge can look as soon as it ends."""
+        """Straight up LIFT_HEIGHT from the arm's state (IK along the line), else up by the shoulder; then
+        HOLD_TIME still at the top (as cassl_sim.trial), so the judge can look as soon as it ends."""
         q_now = arm_positions(state)
         position, rotation = self.ik.chain.pose(q_now)
         line = np.linspace(position, position + [0.0, 0.0, LIFT_HEIGHT], LINE_STEPS + 1)[1:]
@@ -322,14 +358,16 @@ class GraphExecutor:
         scene = self._scene(SceneCommand.Request(command=SceneCommand.Request.PLACE))
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
 
-    def _gripper(self, goal: GripperCommand.Goal, msg: GraspTrial):
+    def _gripper(self, goal: GripperCommand.Goal, msg: GraspTrial, timed: bool = True):
+        """The gripper action's result; `timed`: its wall time counts as execution (not while the arm moves)."""
         t0 = time.perf_counter()
         try:
             result = self.calls.action(self.gripper, goal, self.timeouts.gripper)
         except Rejected as e:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, str(e)) from None
         finally:
-            msg.execution_time += time.perf_counter() - t0
+            if timed:
+                msg.execution_time += time.perf_counter() - t0
         if result.error_code != GripperCommand.Goal.ERROR_NONE:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: {result.message}")
         return result

@@ -3,15 +3,18 @@
 Parameters (config/orchestrator.yaml): run_dir (the run folder; its name is the session), profile (name or
 path), task (experiment: the whole of Algorithm 1; collect: only its quasi-random batch; evaluate: the
 profile's evaluation sets with one checkpoint), checkpoint (for evaluate), bag_dir (under run_dir),
-current_bag (the bag the recorder of this launch writes, not read back), timeout_* (seconds per try of each
-call), replan_budget and startup_timeout.
+current_bag (the bag the recorder of this launch writes, not read back), robots (the robots' namespaces:
+[""] for the one robot of the root namespace, ["/robot_0", "/robot_1", ...] for several), timeout_* (seconds
+per try of each call), replan_budget and startup_timeout.
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
-Algorithm 1 with a GraphExecutor; the executor keeps spinning the client callbacks meanwhile. When it
+Algorithm 1 with a RobotPool of one GraphExecutor per robot; the executor keeps spinning the client
+callbacks meanwhile. When it
 returns, a timer raises NodeFinished(0); on an exception, the error is logged and NodeFinished(1).
 """
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 import traceback
@@ -19,6 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
@@ -27,11 +31,15 @@ from cassl.experiment.profile import load_profile
 from cassl.orchestrator.bags import done_trials
 from cassl.orchestrator.executor import GraphExecutor, Timeouts
 from cassl.orchestrator.progress import ProgressLines
+from cassl.orchestrator.robots import RobotPool
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
+from cassl_learner.datasets import TRIALS_TOPIC
+from cassl_msgs.msg import GraspTrial
 from cassl_sim.objects import splits
 
 TASKS = ("experiment", "collect", "evaluate")
 SPLIT_NAMES = {"A": "set_a", "B": "set_b", "C": "set_c"}  # the profiles' names for the sim's test sets
+NAMESPACE = re.compile(r"^(/[A-Za-z][A-Za-z0-9_]*)*$")
 
 
 def object_splits() -> dict[str, Sequence[str]]:
@@ -42,6 +50,8 @@ def object_splits() -> dict[str, Sequence[str]]:
 
 class OrchestratorNode(Node):
     """Drives the experiment; its process exits when the experiment is done (0) or failed (1)."""
+
+    single_threaded = True  # callbacks only store messages and complete futures; the worker threads wait
 
     def __init__(self, **kwargs) -> None:
         super().__init__("orchestrator", **kwargs)
@@ -65,7 +75,19 @@ class OrchestratorNode(Node):
         self.startup_timeout = float(p("startup_timeout", 120.0).value)
         if min(vars(timeouts).values()) <= 0 or self.startup_timeout <= 0 or replan_budget < 0:
             raise ConfigError("orchestrator: timeout_* and startup_timeout must be > 0, replan_budget >= 0")
-        self.graph = GraphExecutor(self, self.profile, self.run_dir.name, timeouts, replan_budget)
+        robots = [str(v) for v in p("robots", [""]).value]
+        if not robots or len(set(robots)) != len(robots) or not all(NAMESPACE.match(ns) for ns in robots):
+            raise ConfigError(f"orchestrator: robots must be distinct namespaces ('' or /name...), got {robots}")
+        publisher = self.create_publisher(GraspTrial, TRIALS_TOPIC,
+                                          QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        lock = threading.Lock()
+
+        def publish(msg: GraspTrial) -> None:
+            with lock:
+                publisher.publish(msg)
+
+        self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, replan_budget, ns)
+                       for ns in robots]
         self.code: int | None = None
         self.create_timer(0.2, self._check_finished)
         self.worker = threading.Thread(target=self._work, name="algorithm1", daemon=True)
@@ -79,12 +101,16 @@ class OrchestratorNode(Node):
             raise NodeFinished(self.code)
 
     def _wait_for_graph(self) -> None:
-        e = self.graph
-        waits = {"/sim/scene": e.scene.service_is_ready, "/perception/learn_background": e.learn.service_is_ready,
-                 "/policy/get_grasp": e.policy.service_is_ready, "/policy/load": e.load.service_is_ready,
-                 "/planner/plan": e.planner.service_is_ready, "arm action": e.arm.server_is_ready,
-                 "gripper action": e.gripper.server_is_ready, "/joint_states": lambda: e.sensors.joints is not None,
-                 "camera_info": lambda: e.sensors.info is not None}
+        e = self.robots[0]
+        waits = {"/policy/get_grasp": e.policy.service_is_ready, "/policy/load": e.load.service_is_ready}
+        for e in self.robots:
+            ns = e.robot
+            waits.update({f"{ns}/sim/scene": e.scene.service_is_ready,
+                          f"{ns}/perception/learn_background": e.learn.service_is_ready,
+                          f"{ns}/planner/plan": e.planner.service_is_ready, f"{ns} arm action": e.arm.server_is_ready,
+                          f"{ns} gripper action": e.gripper.server_is_ready,
+                          f"{ns}/joint_states": lambda e=e: e.sensors.joints is not None,
+                          f"{ns} camera_info": lambda e=e: e.sensors.info is not None})
         deadline = time.monotonic() + self.startup_timeout
         while missing := [name for name, ready in waits.items() if not ready()]:
             if time.monotonic() > deadline:
@@ -107,7 +133,7 @@ class OrchestratorNode(Node):
             self._say(f"profile {self.profile.name}, task {self.task}: {len(plan)} planned trials, {len(done)} "
                       f"already in the bags of {self.run_dir}")
             progress = ProgressLines(self._say, done, len(plan))
-            algorithm = Algorithm1(self.profile, plan, self.run_dir, self.graph, done, progress)
+            algorithm = Algorithm1(self.profile, plan, self.run_dir, RobotPool(self.robots), done, progress)
             if self.task == "collect":
                 batch = algorithm.collect_batch()
                 self._say(f"collect done: {len(batch)} trials, success {sum(r.success for r in batch)}")

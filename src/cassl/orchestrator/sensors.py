@@ -67,9 +67,10 @@ class Sensors:
         with self._changed:
             return self._changed.wait_for(condition, timeout) or None
 
-    def frame_after(self, t: float, timeout: float) -> Image | None:
-        """The first RGB image stamped after sim time t."""
-        return self.wait(lambda: next((m for s, m in self.rgb.items() if s > t), None), timeout)
+    def joints_after(self, t: float, timeout: float) -> JointState | None:
+        """The latest joint state, once one stamped after sim time t has come."""
+        return self.wait(lambda: self.joints if self.joints is not None and stamp_of(self.joints) > t else None,
+                         timeout)
 
     def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
         """The first detections (one object or more) stamped after sim time t, with their RGB and depth images."""

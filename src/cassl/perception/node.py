@@ -2,9 +2,11 @@
 
 Subscribes head_camera/rgb/image_raw (rgb8), head_camera/depth_registered/image_raw (32FC1, m, registered
 to RGB) and head_camera/rgb/camera_info; pairs RGB and depth by stamp. The first `background_frames`
-pairs after start (with `learn_on_start`) or after a call to the std_srvs/Trigger service
-perception/learn_background are the empty-table background; the service answers once they are learned
-(or after `learn_timeout` s). From then on every pair gives one DetectedObjects (header: the RGB stamp,
+pairs after start (with `learn_on_start`) or after a call to the service perception/learn_background
+(cassl_msgs/LearnBackground) are the empty-table background: the pairs stamped after the request's `after`
+(the last few pairs are kept, so pairs that came before the request count too: which frames are learned
+does not depend on when the request arrives), or the next ones when `after` is 0; the service answers
+once they are learned (or after `learn_timeout` s). From then on every pair gives one DetectedObjects (header: the RGB stamp,
 frame base_link; bboxes in image pixels) and, with `publish_debug`, perception/debug_image (rgb8, the
 detections drawn). The camera pose in base_link comes from the robot model unless `camera_position`
 [x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given (a real robot's calibration).
@@ -13,13 +15,13 @@ detections drawn). The camera pose in base_link comes from the robot model unles
 from __future__ import annotations
 
 import threading
+from collections import deque
 
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, RegionOfInterest
-from std_srvs.srv import Trigger
 
 from cassl.errors import ConfigError
 from cassl.image_conversion import from_image_msg, to_image_msg
@@ -28,10 +30,12 @@ from cassl.perception.detection import DetectionConfig
 from cassl.perception.geometry import Camera
 from cassl.perception.pipeline import Perception, draw
 from cassl_msgs.msg import DetectedObject, DetectedObjects
+from cassl_msgs.srv import LearnBackground
 from cassl_planner.chain import quaternion_matrix
 from cassl_sim.robot_description import camera_pose
 
 PENDING_FRAMES = 10  # unmatched RGB or depth images kept while waiting for their partner
+RECENT_EXTRA = 3  # pairs kept beyond background_frames, for a learn request's `after`
 
 
 def _stamp_key(msg) -> tuple[int, int]:
@@ -69,6 +73,8 @@ class PerceptionNode(Node):
         self.frames, self.fg, self.det = frames, fg, det
         self.perception: Perception | None = None  # built once camera_info arrives
         self.learning = learn_on_start
+        self.learn_after: tuple[int, int] = (0, 0)  # frames stamped at or before this are not learned
+        self.recent: deque = deque(maxlen=frames + RECENT_EXTRA)  # (stamp, rgb, depth) of the last frames
         self.learned = threading.Event()
         self.lock = threading.Lock()
         self.rgb: dict[tuple[int, int], Image] = {}
@@ -82,7 +88,7 @@ class PerceptionNode(Node):
                                  callback_group=frames_group)
         self.objects_pub = self.create_publisher(DetectedObjects, "perception/objects", 10)
         self.debug_pub = self.create_publisher(Image, "perception/debug_image", 2)
-        self.create_service(Trigger, "perception/learn_background", self._learn_service,
+        self.create_service(LearnBackground, "perception/learn_background", self._learn_service,
                             callback_group=ReentrantCallbackGroup())
 
     # ---- inputs -------------------------------------------------------------------------------------------
@@ -96,6 +102,7 @@ class PerceptionNode(Node):
         camera = Camera(fx, fy, cx, cy, self.camera_position, self.camera_rotation)
         with self.lock:
             self.perception = Perception(camera, self.frames, self.fg, self.det)
+            self._learn_recent()  # the frames that came before the camera's calibration
 
     def _on_rgb(self, msg: Image) -> None:
         self._pair(msg, self.rgb, self.depth, rgb_first=True)
@@ -126,16 +133,12 @@ class PerceptionNode(Node):
     # ---- processing ---------------------------------------------------------------------------------------
     def _frame(self, rgb: np.ndarray, depth: np.ndarray, rgb_msg: Image) -> None:
         with self.lock:
+            self.recent.append((_stamp_key(rgb_msg), rgb, depth))
             perception = self.perception
             if perception is None:
                 return
             if self.learning:
-                if perception.learn(rgb, depth):
-                    self.learning = False
-                    self.learned.set()
-                    table = perception.table
-                    self.get_logger().info("background learned" + (
-                        f", table at z = {table.c:.3f} m" if table is not None else ", no table plane found"))
+                self._learn_recent()
                 return
             if not perception.ready:
                 return
@@ -154,12 +157,32 @@ class PerceptionNode(Node):
             self.debug_pub.publish(to_image_msg(draw(rgb, detections), "rgb8", rgb_msg.header.frame_id,
                                                 rgb_msg.header.stamp))
 
+    def _learn_recent(self) -> None:
+        """While learning, the kept frames stamped after `learn_after` go into the background in order
+        (`learn_after` follows them, so none counts twice); the last one needed ends the learning. Under
+        the lock, with the perception built."""
+        for stamp, rgb, depth in list(self.recent):
+            if not self.learning:
+                return
+            if stamp > self.learn_after:
+                self.learn_after = stamp
+                if self.perception.learn(rgb, depth):
+                    self.learning = False
+                    self.learned.set()
+                    table = self.perception.table
+                    self.get_logger().info("background learned" + (
+                        f", table at z = {table.c:.3f} m" if table is not None else ", no table plane found"))
+
     def _learn_service(self, request, response):
         with self.lock:
             self.learned.clear()
+            after = (request.after.sec, request.after.nanosec)
+            if after == (0, 0):  # the next frames: none of those kept
+                after = max((stamp for stamp, _, _ in self.recent), default=(0, 0))
+            self.learn_after, self.learning = after, True
             if self.perception is not None:
                 self.perception.relearn()
-            self.learning = True
+                self._learn_recent()  # frames that came before the request but after `after` count
         if self.learned.wait(self.learn_timeout):
             response.success, response.message = True, f"background learned from {self.frames} frames"
         else:

@@ -41,6 +41,7 @@ class Trial:
     success: bool
     recorded: float
     times: dict[str, float]
+    robot: str = ""  # the namespace of the robot that ran it
 
 
 @dataclass
@@ -92,18 +93,19 @@ def read_trials(bags: list[Path]) -> list[Trial]:
     records = load_trials(bags)  # validates the records; ConfigError for a bad bag
     if not records:
         raise ConfigError(f"no trial records on {TRIALS_TOPIC} in {', '.join(map(str, bags))}")
-    details = {}  # what TrialRecord leaves out: dimension, receive time, timings
+    details = {}  # what TrialRecord leaves out: dimension, receive time, timings, robot
     with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
         connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
         for connection, log_time, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, connection.msgtype)
             details[str(msg.session), int(msg.trial_id)] = (
-                str(msg.dimension), log_time * 1e-9, {name: float(getattr(msg, f"{name}_time")) for name in TIMES})
+                str(msg.dimension), log_time * 1e-9, {name: float(getattr(msg, f"{name}_time")) for name in TIMES},
+                str(msg.robot))
     trials = []
     for r in records:
-        dimension, recorded, times = details[r.key]
+        dimension, recorded, times, robot = details[r.key]
         trials.append(Trial(session=r.session, trial_id=r.trial_id, phase=r.phase, stage=r.stage, dimension=dimension,
-                            outcome=r.outcome, success=r.success, recorded=recorded, times=times))
+                            outcome=r.outcome, success=r.success, recorded=recorded, times=times, robot=robot))
     return trials
 
 
