@@ -4,9 +4,9 @@ One simulation thread builds the world (and its EGL context), renders, and advan
 step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can); with
 `fast_forward_motions`, as fast as it can while an arm or gripper goal runs: then the camera pauses (a
 frame costs more than the motion) and joint states and clock keep their rates per wall second instead of
-per sim second. A scene command (place, clear, reset) restarts the camera's schedule: the first frame of
-the new scene follows at once, and the depth noise of the k-th frame after it is drawn from (the command's
-seed, k), so the same scene gives the same frames whatever came before. Every stamp is sim time, published
+per sim second. Placing objects restarts the camera's schedule: the first frame of the new scene follows at
+once. The depth noise of the k-th frame after a scene command (place, clear, reset) is drawn from (the
+command's seed, k), so the same scene gives the same frames whatever came before. Every stamp is sim time, published
 on `clock` (/clock in the root namespace). Action and service callbacks only set commands and wait for
 conditions the simulation thread checks after every step; every PyBullet call runs under one lock.
 With `pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle
@@ -128,7 +128,7 @@ class SimWorldNode(Node):
         self.busy_gripper = False
         self.watches: list = []  # (condition, Event) pairs checked after every step (_until)
         self.wake = threading.Event()  # a paused simulation thread has work: a sim call or a goal
-        self.scene_changed = False  # the camera's schedule restarts (set on the simulation thread)
+        self.scene_changed = False  # objects were placed: the camera's schedule restarts (simulation thread)
         self.noise_seed, self.frame_index = self.seed, 0  # frame k after a scene command: noise from (seed, k)
         qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
         self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
@@ -501,6 +501,7 @@ class SimWorldNode(Node):
     # ---- scene --------------------------------------------------------------------------------------------
     def _scene(self, request, response):
         def change() -> None:  # on the simulation thread, under the lock
+            self.world.time += TIMESTEP  # a change takes a tick: every frame of the old scene is stamped before it
             if request.command == SceneCommand.Request.PLACE:
                 self._place(request, response)
             elif request.command == SceneCommand.Request.CLEAR:
@@ -511,7 +512,9 @@ class SimWorldNode(Node):
                 self.world.reset_robot()
             else:
                 raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
-            self.noise_seed, self.frame_index, self.scene_changed = request.seed, 0, True
+            self.noise_seed, self.frame_index = request.seed, 0
+            self.scene_changed = request.command == SceneCommand.Request.PLACE  # (a reset's frame would be wasted
+            # when a placement follows at once, as it does in a trial)
             response.stamp = time_msg(self.world.time)
             for key, placed in self.world.objects.items():
                 pos, orn = self.world.object_pose(placed)

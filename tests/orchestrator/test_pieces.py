@@ -1,4 +1,5 @@
-"""The orchestrator's ROS-free pieces: the crop around a detection and the progress lines."""
+"""The orchestrator's ROS-free pieces: the crop around a detection, the progress lines, the robot pool and
+the robot graph."""
 
 import pytest
 
@@ -6,8 +7,19 @@ pytest.importorskip("rclpy")
 
 from sensor_msgs.msg import RegionOfInterest  # noqa: E402
 
+import threading  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from cassl.experiment.algorithm import Sampling  # noqa: E402
+from cassl.experiment.plan import PlannedTrial  # noqa: E402
+from cassl.launch.graph import load_graph  # noqa: E402
+from cassl.launch.robots import robot_namespaces, with_robots  # noqa: E402
 from cassl.orchestrator.progress import ProgressLines  # noqa: E402
 from cassl.orchestrator.records import crop_roi  # noqa: E402
+from cassl.orchestrator.robots import RobotPool  # noqa: E402
+
+GRAPH = Path(__file__).resolve().parents[2] / "config" / "graphs" / "cassl.yaml"
 
 
 def test_crop_holds_every_patch_the_policy_can_centre_in_the_bbox():
@@ -30,3 +42,62 @@ def test_progress_lines_count_only_trials_run_now():
     assert lines[-1].endswith("(3/10 in all)")
     progress("training M0 on 3 trials", 0, 1, 0)
     assert lines[-1] == "training M0 on 3 trials: started"
+
+
+class FakeRobot:
+    """Runs a trial by sleeping (robot 0 twice as slow as the others); records who ran what, at once."""
+
+    def __init__(self, name: str, delay: float, fail_on: int | None = None) -> None:
+        self.robot, self.delay, self.fail_on, self.ran = name, delay, fail_on, []
+        self.busy = threading.Lock()
+
+    def run_trial(self, trial: PlannedTrial, sampling: Sampling):
+        assert self.busy.acquire(blocking=False), "a robot got a second trial while running one"
+        try:
+            if trial.trial_id == self.fail_on:
+                raise RuntimeError("a bug")
+            time.sleep(self.delay)
+            self.ran.append(trial.trial_id)
+            return trial.trial_id, self.robot, sampling.mode
+        finally:
+            self.busy.release()
+
+
+def _trials(n: int) -> list[PlannedTrial]:
+    return [PlannedTrial(trial_id=i, phase=0, stage=0, design_row=i, seed=i, object_id="o") for i in range(n)]
+
+
+def test_pool_runs_every_trial_once_on_whichever_robot_is_free():
+    robots = [FakeRobot("/robot_0", 0.04), FakeRobot("/robot_1", 0.02), FakeRobot("/robot_2", 0.02)]
+    out = list(RobotPool(robots).run_trials(_trials(30), lambda t: Sampling("quasi_random")))
+    assert sorted(trial_id for trial_id, _, _ in out) == list(range(30))
+    assert all(mode == "quasi_random" for _, _, mode in out)
+    assert all(r.ran for r in robots) and len(robots[0].ran) < len(robots[1].ran)  # the slow one ran fewer
+    for r in robots:
+        assert r.ran == sorted(r.ran)  # each robot takes the plan in order
+
+
+def test_pool_stops_on_a_bug_and_a_single_robot_runs_in_plan_order():
+    robots = [FakeRobot("/robot_0", 0.01, fail_on=5), FakeRobot("/robot_1", 0.01, fail_on=5)]
+    with pytest.raises(RuntimeError, match="a bug"):
+        list(RobotPool(robots).run_trials(_trials(20), lambda t: Sampling("greedy")))
+    assert len(robots[0].ran) + len(robots[1].ran) < 20
+    one = FakeRobot("", 0.0)
+    assert [t for t, _, _ in RobotPool([one]).run_trials(_trials(8), lambda t: Sampling("greedy"))] == list(range(8))
+    assert list(RobotPool([one]).run_trials([], lambda t: Sampling("greedy"))) == []
+
+
+def test_robot_graph_repeats_the_robot_nodes_under_their_namespaces():
+    graph = load_graph(GRAPH)
+    assert with_robots(graph, 1) is graph and robot_namespaces(1) == [""]
+    two = with_robots(graph, 2)
+    placed = {(n.name, n.namespace) for n in two.nodes}
+    for node in ("sim_world", "perception", "planner"):
+        assert {(f"{node}_0", "/robot_0"), (f"{node}_1", "/robot_1")} <= placed
+    assert {("recorder", ""), ("policy_server", ""), ("orchestrator", "")} <= placed
+    recorder = next(n for n in two.nodes if n.node == "recorder")
+    topics = recorder.parameters["topics"]
+    assert "/cassl/trials" in topics and "/robot_1/perception/objects" in topics
+    assert "/perception/objects" not in topics and len(topics) == len(recorder.parameters["types"])
+    with pytest.raises(ValueError):
+        robot_namespaces(0)
