@@ -9,8 +9,9 @@ cassl_sim.trial.run_trial (fast mode: IK, a teleport to the pre-grasp, the guard
   table) instead of perception: the part perception's heights play;
 - `sim_own_patch`: the sim's own calibration trial (cassl_sim.calibration.controls_trial: the patch drawn in
   the object's true bounding box on the table, true heights), seeded by the trial's seed: the 27-30% batch.
-Each comes with its success rate and Wilson 95% interval, its outcomes, and a cross-table of the graph's
-outcome against it; perception's errors (H_pc and H_table against the truth, the patch point against the
+Each comes with its success rate and Wilson 95% interval, its outcomes, the paired comparison with the
+graph on the same rows (trials only the graph grasped, only it grasped, exact McNemar p), and a cross-table
+of the graph's outcome against it; perception's errors (H_pc and H_table against the truth, the patch point against the
 object's footprint) are summarised beside them.
 
 Usage: python benchmarks/graph.py --trials 300 --run-dir DIR   # a graph run to compare (kept in DIR)
@@ -20,20 +21,27 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
-from rosbags.highlevel import AnyReader
 
-from cassl.bag.typestore import cassl_typestore
-from cassl.experiment.plan import SENSITIVITY
-from cassl.orchestrator.bags import closed_bags
-from cassl.report.stats import rate_with_interval
-from cassl.report.summary import outcome_name
-from cassl_learner.datasets import TRIALS_TOPIC
-from cassl_sim import calibration, grasp_pose, objects, trial
-from cassl_sim.world import TABLE_HEIGHT, SimWorld
+# pybullet's C code prints on stdout: send fd 1 to stderr until the JSON is printed
+_STDOUT = os.dup(1)
+os.dup2(2, 1)
+from rosbags.highlevel import AnyReader  # noqa: E402
+from scipy.stats import binomtest  # noqa: E402
+
+from cassl.bag.typestore import cassl_typestore  # noqa: E402
+from cassl.experiment.plan import SENSITIVITY  # noqa: E402
+from cassl.orchestrator.bags import closed_bags  # noqa: E402
+from cassl.report.stats import rate_with_interval  # noqa: E402
+from cassl.report.summary import outcome_name  # noqa: E402
+from cassl_learner.datasets import TRIALS_TOPIC  # noqa: E402
+from cassl_sim import calibration, grasp_pose, objects, trial  # noqa: E402
+from cassl_sim.world import TABLE_HEIGHT, SimWorld  # noqa: E402
 
 UNTRIED = ("no_detection", "timeout", "error")  # graph trials that never got to a grasp pose: left out
 
@@ -96,19 +104,27 @@ def main() -> None:
         return {**rate_with_interval(sum(n == trial.SUCCESS for n in names), len(names)),
                 "outcomes": dict(Counter(names).most_common())}
 
+    def paired(names: list[str]) -> dict:
+        only_graph = sum(g == trial.SUCCESS and n != trial.SUCCESS for g, n in zip(graph, names))
+        only_sim = sum(g != trial.SUCCESS and n == trial.SUCCESS for g, n in zip(graph, names))
+        p = binomtest(only_graph, only_graph + only_sim).pvalue if only_graph + only_sim else 1.0
+        return {"only_graph_succeeded": only_graph, "only_sim_succeeded": only_sim, "mcnemar_exact_p": round(p, 5)}
+
     def errors(key: str) -> dict:
         v = np.array([f[key] for f in facts])
         return {"median": round(float(np.median(v)), 4), "p90_abs": round(float(np.percentile(np.abs(v), 90)), 4)}
 
     out = {"benchmark": "graph_vs_sim", "run_dir": str(args.run_dir), "trials": len(msgs),
-           "graph": summary(graph), **{way: summary(names) for way, names in outcomes.items()},
+           "graph": summary(graph), **{way: {**summary(names), "paired_with_graph": paired(names)}
+                                       for way, names in outcomes.items()},
            "graph_vs": {way: {f"{g} -> {s}": n for (g, s), n in Counter(zip(graph, names)).most_common()}
                         for way, names in outcomes.items()},
            "perception": {"h_pc_minus_true_top_m": errors("h_pc_error_m"),
                           "h_table_minus_true_m": errors("h_table_error_m"),
                           "patch_on_object_footprint": round(float(np.mean([f["patch_on_footprint"] for f in facts])), 3)},
            "placement_replay_error_m_max": round(max(f["placement_error_m"] for f in facts), 5)}
-    print(json.dumps(out, indent=2))
+    sys.stdout.flush()
+    os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())
 
 
 if __name__ == "__main__":

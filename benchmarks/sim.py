@@ -10,13 +10,18 @@ import argparse
 import json
 import os
 import platform
+import sys
 import time
 
 import numpy as np
 
-from cassl_sim import calibration, grasp_pose, objects
-from cassl_sim import robot_description as rd
-from cassl_sim.world import JointPath, SimWorld
+# pybullet's C code prints on stdout: send fd 1 to stderr until the JSON is printed
+_STDOUT = os.dup(1)
+os.dup2(2, 1)
+
+from cassl_sim import calibration, grasp_pose, objects  # noqa: E402
+from cassl_sim import robot_description as rd  # noqa: E402
+from cassl_sim.world import JointPath, SimWorld  # noqa: E402
 
 
 def render_times(use_egl: bool, frames: int) -> dict:
@@ -88,7 +93,8 @@ def main() -> None:
         "render_640x480_tiny": render_times(False, 5),
         "quasi_random": {k: fast[k] for k in ("split", "seed", "trials", "success_rate", "outcomes")},
     }
-    print(json.dumps(out, indent=2))
+    sys.stdout.flush()
+    os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())
 
 
 if __name__ == "__main__":
