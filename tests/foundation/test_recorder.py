@@ -96,6 +96,23 @@ def test_mcap_bag_reads_with_the_independent_mcap_reader(tmp_path, start_node, r
     assert trial_ids == list(range(TRIALS))
 
 
+def _settled(bag, quiet: float, timeout: float) -> bool:
+    """Wait until the bag's files have not changed for `quiet` seconds (the writer is idle, its last flush
+    done); False after `timeout`."""
+    def size() -> int:
+        return sum(f.stat().st_size for f in bag.glob("*") if f.is_file())
+
+    deadline, last, since = time.monotonic() + timeout, -1, time.monotonic()
+    while time.monotonic() < deadline:
+        now = size()
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return True
+        time.sleep(0.1)
+    return False
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_path, start_node, ros_node,
                                                                    spin_until):
@@ -108,10 +125,10 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
     recorder, camera = record_stream(start_node, ros_node, spin_until,
                                      recorder_params(tmp_path, storage, flush_period=0.5), camera_subscribers=2)
     assert camera.wait(30) == 0  # every frame delivered (the camera waits for the acknowledgements)
-    spin_until(ros_node, lambda: False, 2 * 0.5)  # two flush periods: what was written is on disk
+    bag = tmp_path / "bags" / "rec"
+    assert _settled(bag, quiet=3 * 0.5, timeout=60), "the recorder kept writing"  # written and flushed
     os.killpg(recorder.pid, signal.SIGKILL)
     recorder.wait(5)
-    bag = tmp_path / "bags" / "rec"
     assert not (bag / "metadata.yaml").exists()
     assert main(["bag", "recover", str(bag)]) == 0
     with AnyReader([tmp_path / "bags" / "rec-recovered"]) as reader:
@@ -119,6 +136,6 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
         trials = [reader.deserialize(raw, c.msgtype).trial_id for c, _, raw in
                   reader.messages([c for c in reader.connections if c.topic == "/cassl/trials"])]
     assert trials == list(range(TRIALS))  # flushed after each record: none lost
-    # what came more than a flush period before the kill is on disk: here the whole stream, bar the
-    # last flush period's worth (0.5 s, 15 frames) should the writer lag behind on a busy machine
-    assert counts["/head_camera/rgb/image_raw"] >= FRAMES - 15
+    # what was flushed before the kill is recovered: here the whole stream (a recorder killed while it
+    # writes loses what its writer thread had not flushed yet: at least flush_period, more when it lags)
+    assert counts["/head_camera/rgb/image_raw"] == FRAMES

@@ -106,7 +106,8 @@ def _sqlite_messages(path: Path) -> Iterator[RawMessage]:
     with tempfile.TemporaryDirectory() as tmp:
         for file in path.parent.glob(path.name + "*"):
             shutil.copy(file, tmp)
-        _trim_to_whole_pages(Path(tmp) / path.name)
+        if not any(Path(tmp, path.name + suffix).exists() for suffix in ("-journal", "-wal")):
+            _trim_to_whole_pages(Path(tmp) / path.name)  # a closed file cut short; a killed one's journal repairs it
         db = sqlite3.connect(Path(tmp) / path.name)
         try:
             topics = {
