@@ -25,10 +25,11 @@ def peer(ros_env, tmp_path):
 
 def test_topic_service_and_action_across_processes(peer, ros_node, spin_until):
     received: list[GraspTrial] = []
-    ros_node.create_subscription(GraspTrial, "/ipc/trials", received.append, 10)
+    trials = ros_node.create_subscription(GraspTrial, "/ipc/trials", received.append, 10)
     controls = ros_node.create_publisher(GraspControls, "/ipc/controls", 10)
-    assert spin_until(ros_node, lambda: controls.get_subscription_count() > 0 and
-                      ros_node.count_publishers("/ipc/trials") > 0)
+    # matched both ways (the peer's trials publisher with this subscription, not only seen in the graph):
+    # a reply published before its writer matched this reader is lost
+    assert spin_until(ros_node, lambda: controls.get_subscription_count() > 0 and trials.get_publisher_count() > 0)
 
     sent = [GraspControls(theta=0.1 * i, force=20.0 + 10 * i, mode=i % 3, bins=[i, 0, 0, 0, 0, 0]) for i in range(4)]
     for msg in sent:
