@@ -94,12 +94,12 @@ def test_replayed_sim_frames_feed_perception_and_the_policy_server(tmp_path, che
     qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
     detections: list[DetectedObjects] = []
     frames: dict[str, dict] = {RGB: {}, DEPTH: {}, INFO: {}}
-    ros_node.create_subscription(DetectedObjects, "/perception/objects", detections.append, qos)
+    seen = ros_node.create_subscription(DetectedObjects, "/perception/objects", detections.append, qos)
     for topic, cls in ((RGB, Image), (DEPTH, Image), (INFO, CameraInfo)):
         ros_node.create_subscription(cls, topic, lambda m, t=topic: frames[t].setdefault(stamp_key(m), m), qos)
     client = ros_node.create_client(GetGraspPolicy, "/policy/get_grasp")
     ready = lambda: (all(ros_node.count_subscribers(t) >= 2 for t in frames)  # noqa: E731
-                     and ros_node.count_publishers("/perception/objects") >= 1 and client.service_is_ready())
+                     and seen.get_publisher_count() >= 1 and client.service_is_ready())  # matched, not only seen
     assert spin_until(ros_node, lambda: ready() or perception.poll() is not None or server.poll() is not None,
                       60) and ready(), logs()
     spin_until(ros_node, lambda: False, 1.0)  # let the service's response path match too
