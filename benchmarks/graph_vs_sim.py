@@ -49,7 +49,8 @@ UNTRIED = ("no_detection", "timeout", "error")  # graph trials that never got to
 def graph_trials(run_dir: Path) -> list:
     with AnyReader(closed_bags(run_dir / "bags"), default_typestore=cassl_typestore()) as reader:
         connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-        msgs = {m.trial_id: m for m in (reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections))}
+        decoded = (reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections))
+        msgs = {m.trial_id: m for m in decoded}
     return [msgs[k] for k in sorted(msgs) if msgs[k].phase == SENSITIVITY]
 
 
@@ -121,7 +122,8 @@ def main() -> None:
                         for way, names in outcomes.items()},
            "perception": {"h_pc_minus_true_top_m": errors("h_pc_error_m"),
                           "h_table_minus_true_m": errors("h_table_error_m"),
-                          "patch_on_object_footprint": round(float(np.mean([f["patch_on_footprint"] for f in facts])), 3)},
+                          "patch_on_object_footprint": round(float(np.mean([f["patch_on_footprint"]
+                                                                            for f in facts])), 3)},
            "placement_replay_error_m_max": round(max(f["placement_error_m"] for f in facts), 5)}
     sys.stdout.flush()
     os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())

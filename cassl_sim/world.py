@@ -225,21 +225,20 @@ class SimWorld:
         and returns what it touched ('table' or an object id); '' when the arm got to the path's end."""
         q_free = np.asarray(self.arm_positions())
         others = {"table": self.table, **{key: placed.body for key, placed in self.objects.items()}}
-        elapsed = 0.0
-        for (t0, t1), (a, b) in zip(zip(path.times[:-1], path.times[1:]), zip(path.positions[:-1], path.positions[1:])):
-            n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / resolution)))
+        t, q = path.times, path.positions
+        for k in range(len(t) - 1):
+            n = max(1, int(math.ceil(float(np.linalg.norm(q[k + 1] - q[k])) / resolution)))
             for s in np.arange(1, n + 1) / n:
-                q = a + s * (b - a)
-                self.set_arm(q)
+                q_next = q[k] + s * (q[k + 1] - q[k])
+                self.set_arm(q_next)
                 touched = next((name for name, body in others.items()
                                 if self.pb.getClosestPoints(self.robot, body, 0.0)), "")
                 if touched:
                     self.set_arm(q_free)
                     self.hold_arm(q_free)
-                    self.time += elapsed + s * (t1 - t0)
+                    self.time += t[k] + s * (t[k + 1] - t[k])
                     return touched
-                q_free = q
-            elapsed += t1 - t0
+                q_free = q_next
         self.hold_arm(q_free)
         self.time += path.duration
         return ""

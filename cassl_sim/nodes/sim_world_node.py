@@ -513,8 +513,8 @@ class SimWorldNode(Node):
             else:
                 raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
             self.noise_seed, self.frame_index = request.seed, 0
-            self.scene_changed = request.command == SceneCommand.Request.PLACE  # (a reset's frame would be wasted
-            # when a placement follows at once, as it does in a trial)
+            # a placement's first frame follows at once; a reset's would be wasted (a trial places at once)
+            self.scene_changed = request.command == SceneCommand.Request.PLACE
             response.stamp = time_msg(self.world.time)
             for key, placed in self.world.objects.items():
                 pos, orn = self.world.object_pose(placed)

@@ -15,7 +15,6 @@ policy server and /cassl/trials are shared.
 
 from __future__ import annotations
 
-import threading
 import time
 import traceback
 from concurrent.futures import ThreadPoolExecutor
@@ -39,7 +38,7 @@ from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionCl
 from cassl.orchestrator.sensors import Sensors
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
-from cassl_learner.datasets import TRIALS_TOPIC, TrialRecord, record_from_message
+from cassl_learner.datasets import TrialRecord, record_from_message
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
@@ -146,8 +145,9 @@ class GraphExecutor:
         self.load = node.create_client(LoadPolicy, "/policy/load", callback_group=group)
         self.planner = node.create_client(PlanArm, f"{ns}/planner/plan", callback_group=group)
         self.arm = SafeActionClient(node, ExecuteTrajectory, f"{ns}/arm_controller/follow_joint_trajectory",
-                                callback_group=group)
-        self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper_controller/command", callback_group=group)
+                                    callback_group=group)
+        self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper_controller/command",
+                                        callback_group=group)
         self.hand = ThreadPoolExecutor(1, thread_name_prefix=f"gripper{ns.replace('/', '_')}")  # beside the arm
         self.camera_position, self.camera_rotation = rd.camera_pose()
         self.background_stale = True  # learned on the first trial, and again after a detection other than one object
@@ -189,8 +189,9 @@ class GraphExecutor:
     def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:
         t = self.timeouts
         reset = self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
+        reset_at = to_seconds(reset.stamp)
         if self.background_stale:
-            self._learn_background(to_seconds(reset.stamp))
+            self._learn_background(reset_at)
         place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=[trial.object_id],
                                      seed=trial.seed)
         if trial.placement != "random":
@@ -218,7 +219,7 @@ class GraphExecutor:
                                      c.height, c.alpha, c.beta, c.theta)
         msg.grasp_pose = records.pose(poses.grasp, poses.quaternion)
 
-        joints = self.sensors.joints_after(to_seconds(reset.stamp) - STAMP_EPSILON, t.detection)  # after the reset
+        joints = self.sensors.joints_after(reset_at - STAMP_EPSILON, t.detection)  # the arm after the reset
         if joints is None:
             raise NodeTimeout(f"no {self.robot}/joint_states after the reset within {t.detection:g} s")
         to_pre = self._plan(joints, poses.pre_grasp, poses.quaternion, detections, obj, plan_seed(trial), msg)
@@ -328,27 +329,30 @@ class GraphExecutor:
     def _back_off(self, state: JointState, poses, msg: GraspTrial) -> None:
         """TABLE_BACKOFF back along the approach axis from where the guarded approach stopped on the table
         (the open fingertips first swing down as they close); none where no straight line exists."""
-        q_now = arm_positions(state)
-        position, rotation = self.ik.chain.pose(q_now)
-        line = np.linspace(position, position - poses.axis * TABLE_BACKOFF, 3)[1:]
-        waypoints = line_waypoints(self.ik, q_now, line, rotation)
+        waypoints = self._tcp_line(arm_positions(state), -poses.axis * TABLE_BACKOFF, 2)
         if waypoints is not None:
             self._move(line_trajectory(waypoints, APPROACH_SPEED), False, msg, "backing off the table", True)
+
+    def _tcp_line(self, q_now: np.ndarray, offset: np.ndarray, steps: int) -> np.ndarray | None:
+        """Joint waypoints moving the TCP straight by `offset` [m] from where `q_now` puts it, orientation
+        kept (IK at `steps` points along the line); None where IK breaks the line."""
+        position, rotation = self.ik.chain.pose(q_now)
+        line = np.linspace(position, position + offset, steps + 1)[1:]
+        return line_waypoints(self.ik, q_now, line, rotation)
 
     def _lift(self, state: JointState) -> JointTrajectory:
         """Straight up LIFT_HEIGHT from the arm's state (IK along the line), else up by the shoulder; then
         HOLD_TIME still at the top (as cassl_sim.trial), so the judge can look as soon as it ends."""
         q_now = arm_positions(state)
-        position, rotation = self.ik.chain.pose(q_now)
-        line = np.linspace(position, position + [0.0, 0.0, LIFT_HEIGHT], LINE_STEPS + 1)[1:]
-        waypoints = line_waypoints(self.ik, q_now, line, rotation)
+        waypoints = self._tcp_line(q_now, np.array([0.0, 0.0, LIFT_HEIGHT]), LINE_STEPS)
         if waypoints is None:
             q_up = np.array(q_now)
             q_up[1] -= SHOULDER_LIFT
             waypoints = np.array([q_now, q_up])
         lift = line_trajectory(waypoints, LIFT_SPEED)
-        hold = JointTrajectoryPoint(positions=lift.points[-1].positions,
-                                    time_from_start=duration_msg(to_seconds(lift.points[-1].time_from_start) + HOLD_TIME))
+        top = lift.points[-1]
+        hold = JointTrajectoryPoint(positions=top.positions,
+                                    time_from_start=duration_msg(to_seconds(top.time_from_start) + HOLD_TIME))
         lift.points.append(hold)
         return lift
 

@@ -8,8 +8,8 @@ current_bag (the bag the recorder of this launch writes, not read back), robots 
 per try of each call), replan_budget and startup_timeout.
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
 Algorithm 1 with a RobotPool of one GraphExecutor per robot; the executor keeps spinning the client
-callbacks meanwhile. When it
-returns, a timer raises NodeFinished(0); on an exception, the error is logged and NodeFinished(1).
+callbacks meanwhile. When it returns, a timer raises NodeFinished(0); on an exception, the error is logged
+and NodeFinished(1).
 """
 
 from __future__ import annotations

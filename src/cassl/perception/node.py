@@ -6,10 +6,11 @@ pairs after start (with `learn_on_start`) or after a call to the service percept
 (cassl_msgs/LearnBackground) are the empty-table background: the pairs stamped after the request's `after`
 (the last few pairs are kept, so pairs that came before the request count too: which frames are learned
 does not depend on when the request arrives), or the next ones when `after` is 0; the service answers
-once they are learned (or after `learn_timeout` s). From then on every pair gives one DetectedObjects (header: the RGB stamp,
-frame base_link; bboxes in image pixels) and, with `publish_debug`, perception/debug_image (rgb8, the
-detections drawn). The camera pose in base_link comes from the robot model unless `camera_position`
-[x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given (a real robot's calibration).
+once they are learned (or after `learn_timeout` s). From then on every pair gives one DetectedObjects
+(header: the RGB stamp, frame base_link; bboxes in image pixels) and, with `publish_debug`,
+perception/debug_image (rgb8, the detections drawn). The camera pose in base_link comes from the robot
+model unless `camera_position` [x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given
+(a real robot's calibration).
 """
 
 from __future__ import annotations
