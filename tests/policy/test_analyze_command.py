@@ -1,17 +1,22 @@
 """`cassl analyze` and `cassl curriculum` on bags of synthetic trials: the same numbers as the learner's API."""
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
+import yaml
 from policy_helpers import trial_message
 
 from cassl.bag.recover import recover_bag
 from cassl.bag.trials import write_trials
 from cassl.cli import main
+from cassl.experiment.algorithm import SURROGATE_N
+from cassl.experiment.profile import PROFILE_DIR
 from cassl_learner.curriculum import rank
 from cassl_learner.design import sobol_design
-from cassl_learner.sensitivity import analyze
+from cassl_learner.sensitivity import analyze, surrogate_indices
+from cassl_learner.surrogates import fit_surrogate
 
 N = 16  # base samples: 224 design rows
 PLAN_FAILED = {3, 40}  # design rows whose trial is not labelled: base samples 0 and 2 drop
@@ -134,3 +139,62 @@ def test_several_sessions_need_a_choice(batch, tmp_path, capsys):
     assert main(["analyze", str(folder / "a"), str(other)]) == 2
     assert "sessions s1, s2: choose one with --session" in capsys.readouterr().err
     assert main(["analyze", str(folder / "a"), str(folder / "b"), str(other), "--session", "s1"]) == 0
+
+
+def run_folder(tmp_path, batch, seed: int, source: str):
+    """A run folder s1/ holding the batch's bags (and another session's) and the launcher's orchestrator params."""
+    folder, _, _ = batch
+    run = tmp_path / "s1"
+    (run / "bags").mkdir(parents=True)
+    for name in ("a", "b"):
+        shutil.copytree(folder / name, run / "bags" / name)
+    write_trials(run / "bags" / "other", [trial_message("s2", i, [0, 0, 0, 0.5, 1, 30], i % 2 == 0, design_row=i)
+                                          for i in range(28)])
+    profile = tmp_path / "profile.yaml"
+    profile.write_text((PROFILE_DIR / "tiny.yaml").read_text().replace("seed: 0", f"seed: {seed}")
+                       .replace("{sobol_n: 4, source: trials}", f"{{sobol_n: {N}, source: {source}}}"))
+    (run / "params").mkdir()
+    (run / "params" / "orchestrator.yaml").write_text(yaml.safe_dump(
+        {"/**": {"ros__parameters": {"profile": str(profile), "run_dir": str(run), "task": "experiment"}}}))
+    return run
+
+
+def test_a_run_folder_gives_the_runs_settings(batch, tmp_path, capsys):
+    """As Algorithm 1 ranks the batch: the profile's seed and source, SURROGATE_N base samples, the run's session."""
+    _, design, outcomes = batch
+    run = run_folder(tmp_path, batch, seed=1, source="surrogate")
+    out = tmp_path / "run.json"
+    assert main(["analyze", *(str(run / "bags" / n) for n in ("a", "b", "other")), "--out", str(out)]) == 0
+    assert (f"settings of run {run} (profile tiny): seed 1, design-n {N}, source surrogate, session s1"
+            in capsys.readouterr().out)
+    trials = analyze(design, outcomes, seed=1)
+    surrogate = surrogate_indices(fit_surrogate(design.values, outcomes), SURROGATE_N, 1)
+    report = json.loads(out.read_text())
+    assert report["source"] == "surrogate" and report["seed"] == 1 and report["session"] == "s1"
+    assert {k: report[k] for k in surrogate.to_dict()} == surrogate.to_dict()
+    assert report["trial_indices"] == trials.to_dict()
+    assert report["curriculum"]["order"] == list(rank(surrogate).order)
+
+
+def test_options_override_the_runs_settings(batch, tmp_path, capsys):
+    _, design, outcomes = batch
+    run = run_folder(tmp_path, batch, seed=1, source="surrogate")
+    out = tmp_path / "trials.json"
+    assert main(["analyze", str(run / "bags" / "a"), str(run / "bags" / "b"), "--source", "trials", "--seed", "0",
+                 "--out", str(out)]) == 0
+    assert f"settings of run {run} (profile tiny): design-n {N}, session s1\n" in capsys.readouterr().out
+    report = json.loads(out.read_text())
+    assert report["source"] == "trials" and "trial_indices" not in report
+    expected = analyze(design, outcomes, seed=0).to_dict()
+    assert {k: report[k] for k in expected} == expected
+
+
+def test_bad_run_params_are_one_line(batch, tmp_path, capsys):
+    run = run_folder(tmp_path, batch, seed=1, source="trials")
+    params = run / "params" / "orchestrator.yaml"
+    params.write_text("/**: {ros__parameters: {profile: nowhere}}\n")
+    assert main(["analyze", str(run / "bags" / "a")]) == 2
+    assert capsys.readouterr().err.startswith(f"error: {params}: no profile nowhere (known: ")
+    params.write_text("just words\n")
+    assert main(["analyze", str(run / "bags" / "a")]) == 2
+    assert capsys.readouterr().err == f"error: {params}: not the orchestrator's parameters with its profile\n"

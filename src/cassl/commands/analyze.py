@@ -3,10 +3,16 @@
 Takes the trials of phase PHASE_SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
 puts their outcomes in design order (not labelled or missing rows count as NaN: their base samples are
 dropped), runs SALib's Sobol analysis (S1, ST, S2 with 95% bootstrap half-widths) and ranks the controls
-by Eqn. 2. With --surrogate it also fits a logistic surrogate to the same trials, analyses its predicted
-success over a dense design, prints both side by side and ranks by the surrogate's indices. The JSON
+by Eqn. 2. With --source surrogate (--surrogate) it also fits a logistic surrogate to the same trials,
+analyses its predicted success over a dense design, prints both side by side and ranks by the surrogate's
+indices. The JSON
 written by --out holds the indices the curriculum came from (readable by `cassl curriculum --indices`),
 the curriculum steps and what was analysed.
+
+When the bags lie in a run folder (RUN/bags/NAME, with the launcher's RUN/params/orchestrator.yaml), the
+defaults are the run's: its profile's seed, sobol_n and sensitivity source and its session, as Algorithm 1
+used them, so that the indices and the order are the run's indices.json and curriculum.json (unless the
+profile fixed the order). Options given override them.
 """
 
 from __future__ import annotations
@@ -14,34 +20,74 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+import yaml
 
 from cassl.bag.trials import load_trials
 from cassl.errors import ConfigError
 from cassl_learner.controls import NAMES
 
 if TYPE_CHECKING:  # the learner (torch, SALib) is imported when a command runs, not when the CLI starts
+    from cassl.experiment.profile import Profile
     from cassl_learner.curriculum import Curriculum
     from cassl_learner.datasets import TrialRecord
     from cassl_learner.design import Design
     from cassl_learner.sensitivity import Indices
 
 PHASE_SENSITIVITY = 0  # GraspTrial.PHASE_SENSITIVITY
+SOURCES = ("trials", "surrogate")
+RUN_PARAMS = Path("params") / "orchestrator.yaml"  # written by the launcher into the run folder
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("bags", type=Path, nargs="+", help="rosbag2 bags holding /cassl/trials")
     parser.add_argument("--out", type=Path, help="write the indices and curriculum to this JSON file")
-    parser.add_argument("--session", help="analyse this session's trials (needed when the bags hold several)")
-    parser.add_argument("--design-n", type=int, help="base samples N of the design (14N rows; default: from the "
-                                                     "highest design row, rounded up to a whole base sample)")
-    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (and the surrogate's dense design)")
-    parser.add_argument("--surrogate", action="store_true", help="also analyse a surrogate fitted to the trials "
-                                                                 "and rank by its indices")
-    parser.add_argument("--surrogate-n", type=int, default=1024, help="base samples of the surrogate's dense design")
+    parser.add_argument("--session", help="analyse this session's trials (needed when the bags hold several; "
+                                          "default: the run's)")
+    parser.add_argument("--design-n", type=int, help="base samples N of the design (14N rows; default: the run "
+                                                     "profile's sobol_n, else from the highest design row, rounded "
+                                                     "up to a whole base sample)")
+    parser.add_argument("--seed", type=int, help="bootstrap seed and the surrogate's dense design (default: the "
+                                                 "run profile's, else 0)")
+    parser.add_argument("--source", choices=SOURCES, help="indices to rank by: the trials', or those of a "
+                                                          "logistic surrogate fitted to them (default: the run "
+                                                          "profile's sensitivity.source, else trials)")
+    parser.add_argument("--surrogate", dest="source", action="store_const", const="surrogate",
+                        help="--source surrogate")
+    parser.add_argument("--surrogate-n", type=int, help="base samples of the surrogate's dense design (default: "
+                                                        "Algorithm 1's SURROGATE_N, 512)")
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The settings of the run whose folder holds the bags."""
+
+    folder: Path
+    session: str
+    profile: Profile
+
+
+def run_settings(bags: list[Path]) -> RunSettings | None:
+    """The run whose folder holds all the bags (RUN/bags/NAME, with RUN/params/orchestrator.yaml), else None."""
+    from cassl.experiment.profile import load_profile
+
+    folders = {bag.resolve().parent.parent if bag.resolve().parent.name == "bags" else None for bag in bags}
+    folder = folders.pop() if len(folders) == 1 else None
+    if folder is None or not (folder / RUN_PARAMS).is_file():
+        return None
+    params = folder / RUN_PARAMS
+    try:
+        values = next(iter(yaml.safe_load(params.read_text()).values()))["ros__parameters"]
+        session = Path(values.get("run_dir", folder)).name  # the orchestrator's session is its run folder's name
+        return RunSettings(folder, session, load_profile(str(values["profile"])))
+    except (yaml.YAMLError, AttributeError, KeyError, StopIteration, TypeError):
+        raise ConfigError(f"{params}: not the orchestrator's parameters with its profile") from None
+    except ConfigError as e:
+        raise ConfigError(f"{params}: {e}") from None
 
 
 def sensitivity_trials(records: list[TrialRecord], session: str | None) -> list[TrialRecord]:
@@ -79,18 +125,39 @@ def trial_design(trials: list[TrialRecord], design_n: int | None) -> tuple[Desig
     return Design(n=n, seed=-1, values=values), outcomes
 
 
+def apply_run_settings(args: argparse.Namespace, settings: RunSettings | None) -> str | None:
+    """Fill the options not given with the run's settings, else the plain defaults; a line naming those taken."""
+    from cassl.experiment.algorithm import SURROGATE_N
+
+    plain = {"seed": 0, "design_n": None, "source": "trials", "session": None, "surrogate_n": SURROGATE_N}
+    run = {} if settings is None else {"seed": settings.profile.seed, "design_n": settings.profile.sobol_n,
+                                       "source": settings.profile.sensitivity_source, "session": settings.session}
+    taken = [key for key in run if getattr(args, key) is None]
+    for key, value in {**plain, **run}.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    if not taken:
+        return None
+    fixed = " (its curriculum was the profile's fixed order)" if settings.profile.order else ""
+    return (f"settings of run {settings.folder} (profile {settings.profile.name}): "
+            + ", ".join(f"{key.replace('_', '-')} {run[key]}" for key in taken) + fixed)
+
+
 def run(args: argparse.Namespace) -> int:
     from cassl_learner.curriculum import rank
     from cassl_learner.sensitivity import analyze, compare, surrogate_indices
     from cassl_learner.surrogates import fit_surrogate
 
+    used = apply_run_settings(args, run_settings(args.bags))
+    if used:
+        print(used)
     trials = sensitivity_trials(load_trials(args.bags), args.session)
     design, outcomes = trial_design(trials, args.design_n)
     labelled = outcomes[np.isfinite(outcomes)]
     try:
         indices = analyze(design, outcomes, seed=args.seed)
         surrogate = (surrogate_indices(fit_surrogate(design.values, outcomes), args.surrogate_n, args.seed)
-                     if args.surrogate else None)
+                     if args.source == "surrogate" else None)
     except ValueError as e:  # SensitivityError (no variance, too few complete base samples), or no surrogate fit
         raise ConfigError(str(e)) from None
     print(f"{len(trials)} sensitivity trials of session {trials[0].session!r}: design of {design.n} base samples "
