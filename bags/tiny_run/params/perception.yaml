@@ -1,0 +1,3 @@
+/**:
+  ros__parameters:
+    publish_debug: false

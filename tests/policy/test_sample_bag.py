@@ -1,0 +1,45 @@
+"""The sample run of bags/tiny_run: its bag reads, analyses to the run's own indices and curriculum, and trains."""
+import json
+from collections import Counter
+from pathlib import Path
+
+import torch
+
+from cassl.bag.trials import load_trials
+from cassl.cli import main
+from cassl_learner.checkpoints import load_checkpoint
+from cassl_learner.network import NetworkConfig
+
+RUN = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"
+BAG = RUN / "bags" / "run"
+
+
+def test_the_bag_holds_every_trial_of_the_tiny_run():
+    records = load_trials([BAG])
+    assert {r.session for r in records} == {"tiny_run"} and len(records) == 112
+    assert Counter(r.phase for r in records) == {0: 56, 1: 36, 3: 20}  # batch, 6 stages of 6, M0 and M6 on set B
+    assert sorted(r.design_row for r in records if r.phase == 0) == list(range(56))
+    assert all(r.crop.ndim == 3 and r.crop.size and r.bbox[2] > 0 for r in records)  # what the policy saw
+    assert sum(r.success for r in records) == 33
+
+
+def test_analyze_gives_the_runs_indices_and_curriculum(tmp_path, capsys):
+    out = tmp_path / "indices.json"
+    assert main(["analyze", str(BAG), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"settings of run {RUN} (profile tiny): seed 0, design-n 4, source trials, session tiny_run" in printed
+    report, indices = json.loads(out.read_text()), json.loads((RUN / "indices.json").read_text())
+    curriculum = json.loads((RUN / "curriculum.json").read_text())
+    assert report["trials"] == indices["design_rows"] == 56 and report["labelled"] == indices["labelled"]
+    assert report["success_rate"] == indices["success_rate"]
+    assert {k: report[k] for k in indices["trials"]} == indices["trials"]
+    assert report["curriculum"]["order"] == curriculum["order"] == ["beta", "force", "mode", "alpha", "height", "theta"]
+    assert report["curriculum"]["steps"] == curriculum["steps"]
+
+
+def test_train_one_epoch_on_the_sample(tmp_path, capsys):
+    torch.set_num_threads(2)
+    out = tmp_path / "m6.pt"
+    assert main(["train", str(BAG), "--out", str(out), "--epochs", "1", "--input-size", "32"]) == 0
+    assert "training stage 6 on 92 labelled trials of 10 objects" in capsys.readouterr().out
+    assert load_checkpoint(out, expect=NetworkConfig("compact", 32)).stage == 6
