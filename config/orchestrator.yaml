@@ -18,3 +18,5 @@
     timeout_plan: 10.0         # /planner/plan
     timeout_arm: 30.0          # arm action, goal to result
     timeout_gripper: 10.0      # gripper action, goal to result
+    study_methods: [cassl]     # study: the methods (cassl.experiment.methods), `cassl study --methods` sets them
+    study_seeds: [0]           # study: the replicates' seeds (`cassl study --seeds`)

@@ -13,3 +13,11 @@ evaluation:                                    # M0 and M6, on seen (A) and nove
   A: {split: A, trials_per_object: 3, placement: random}
   B: {split: B, trials_per_object: 3, placement: random}
 trial: {timeout_s: 30, retries: 2}
+study:                                         # `cassl study --profile quick`: one replicate in about 45 minutes
+  placement_seed: 1
+  evaluation:                                  # the paired lists: 340 placements a model, 280 on novel objects
+    A: {split: A, trials_per_object: 6, placement: random}     # 10 seen objects
+    B: {split: B, trials_per_object: 12, placement: random}    # 10 novel objects
+    C: {split: C, trials_per_object: 8, placement: canonical}  # 20 novel objects, the 8 orientations
+  stage_evaluation: {A: 20, B: 20}             # CL1..CL5 of the curriculum methods: the first 20 of A and of B
+  staged_epsilon: 0.15

@@ -9,3 +9,10 @@ objects: {train: A}
 evaluation:
   B: {split: B, trials_per_object: 1, placement: random}
 trial: {timeout_s: 20, retries: 1}
+study:
+  placement_seed: 1
+  evaluation:
+    A: {split: A, trials_per_object: 1, placement: random}
+    C: {split: B, trials_per_object: 1, placement: canonical}
+  stage_evaluation: {A: 2}
+  staged_epsilon: 0.15

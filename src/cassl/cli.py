@@ -12,6 +12,7 @@ from cassl.errors import ConfigError
 COMMANDS = {
     "run": ("cassl.commands.run", "run or resume the whole experiment (Algorithm 1) through the node graph"),
     "collect": ("cassl.commands.collect", "collect a profile's quasi-random batch through the node graph"),
+    "study": ("cassl.commands.study", "run or resume the study: every method and replicate, paired evaluation"),
     "evaluate": ("cassl.commands.evaluate", "evaluate a checkpoint on the profile's test sets through the graph"),
     "launch": ("cassl.commands.launch", "start a node graph from a YAML file"),
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),

@@ -1,68 +1,22 @@
 """Algorithm 1's driver: every step's outputs, and resuming after a kill without losing or repeating a trial.
 
-The executor here is a test double: success depends on known bins (height high and force strong),
-the crop is a coloured square, and the stage policy is played by the learner's own samplers on the
-current checkpoint, as the policy server does.
+The executor here is a test double (synthetic_executor.SyntheticExecutor).
 """
 
 import json
 from dataclasses import replace
-from pathlib import Path
 
-import numpy as np
 import pytest
 
-from cassl.experiment.algorithm import Algorithm1, Sampling
-from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
+from synthetic_executor import Killed, SyntheticExecutor
+
+from cassl.experiment.algorithm import Algorithm1
+from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl_learner import samplers
 from cassl_learner.checkpoints import load_checkpoint
-from cassl_learner.datasets import TrialRecord
-from cassl_learner.inference import infer
 
 SPLITS = {"train": [f"t{i}" for i in range(6)], "A": [f"t{i}" for i in range(3)], "B": ["b0", "b1"]}
-SIZE = 48
-
-
-class Killed(Exception):
-    pass
-
-
-class SyntheticExecutor:
-    def __init__(self, kill_after: int | None = None) -> None:
-        self.calls: list[int] = []
-        self.model = None
-        self.kill_after = kill_after
-
-    def use_model(self, checkpoint: Path) -> None:
-        self.model = load_checkpoint(checkpoint).model
-
-    def run_trials(self, trials, sampling):
-        for trial in trials:
-            yield self.run_trial(trial, sampling(trial))
-
-    def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
-        if self.kill_after is not None and len(self.calls) == self.kill_after:
-            raise Killed
-        self.calls.append(trial.trial_id)
-        rng = np.random.default_rng(trial.seed)
-        crop = np.full((SIZE, SIZE, 3), 60 + 30 * int(trial.object_id[-1]), np.uint8)
-        if sampling.mode == "quasi_random":
-            choice = samplers.quasi_random(sampling.values)
-        else:
-            probs = infer(self.model, crop, (0, 0, SIZE, SIZE), rng, n_patches=4).patch_probs
-            choice = (samplers.greedy(probs) if sampling.mode == "greedy" else samplers.cassl_stage(
-                probs, (*sampling.learned, sampling.stage_dimension, *self.rest(sampling)), len(sampling.learned) + 1,
-                rng))
-        success = bool(choice.bins[3] >= 2 and choice.values[5] > 30.0 and rng.random() < 0.9)
-        return TrialRecord(trial.trial_id, "synthetic", trial.phase, trial.stage, trial.design_row, trial.object_id,
-                           crop, (0, 0, SIZE, SIZE), (0, 0, SIZE, SIZE), (SIZE // 2, SIZE // 2), choice.bins,
-                           choice.values, choice.rules, success, 0 if success else 1)
-
-    @staticmethod
-    def rest(sampling: Sampling) -> tuple[str, ...]:
-        used = {*sampling.learned, sampling.stage_dimension}
-        return tuple(n for n in ("theta", "alpha", "beta", "height", "mode", "force") if n not in used)
 
 
 @pytest.fixture

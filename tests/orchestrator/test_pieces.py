@@ -11,7 +11,7 @@ import threading  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from cassl.experiment.algorithm import Sampling  # noqa: E402
+from cassl.experiment.steps import Sampling  # noqa: E402
 from cassl.experiment.plan import PlannedTrial  # noqa: E402
 from cassl.launch.graph import load_graph  # noqa: E402
 from cassl.launch.robots import robot_namespaces, with_robots  # noqa: E402

@@ -7,56 +7,31 @@
 
 A step's trials may run on several robots at once (the executor's business: records come back as they
 finish); the stage logic is global: a stage trains only when all of its trials are in.
-Every step is resumable: trials already in `done` (read back from the run's bags) are not run again,
-and a stage's checkpoint is reused when it was trained on exactly the data the stage has now.
+Every step is resumable (cassl.experiment.steps): trials already in `done` (read back from the run's bags)
+are not run again, and a stage's checkpoint is reused when it was trained on exactly the data it has now.
 Outputs in the run folder: indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Protocol
 
 import numpy as np
 
 from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, PlannedTrial
 from cassl.experiment.profile import Profile
-from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_checkpoint
+from cassl.experiment.steps import Progress, Sampling, Steps, TrialExecutor
 from cassl_learner.curriculum import Curriculum, fixed_order, rank
-from cassl_learner.datasets import TrialRecord, build_dataset, design_outcomes
-from cassl_learner.design import sobol_design
+from cassl_learner.datasets import TrialRecord, design_outcomes
+from cassl_learner.design import Design, sobol_design
 from cassl_learner.sensitivity import Indices, analyze, surrogate_indices
 from cassl_learner.surrogates import fit_surrogate
-from cassl_learner.training import train_stage
 
 SURROGATE_N = 512  # base samples of the dense design the surrogate is analysed on
-
-
-@dataclass(frozen=True)
-class Sampling:
-    """How a trial's controls are chosen: a design row's values, the stage policy, or the greedy policy."""
-
-    mode: str  # "quasi_random", "cassl_stage" or "greedy"
-    values: np.ndarray | None = None
-    stage_dimension: str = ""
-    learned: tuple[str, ...] = ()
-
-
-class TrialExecutor(Protocol):
-    def run_trials(self, trials: Sequence[PlannedTrial],
-                   sampling: Callable[[PlannedTrial], Sampling]) -> Iterable[TrialRecord]:
-        """Run and record the trials, yielding each record as its trial ends (in any order); a trial that could
-        not run is recorded with its reason, not raised."""
-
-    def use_model(self, checkpoint: Path) -> None:
-        """Make the policy answer with this checkpoint from now on."""
-
-
-Progress = Callable[[str, int, int, int], None]  # (label, trials done, total, successes)
 
 
 @dataclass
@@ -67,84 +42,48 @@ class Algorithm1:
     executor: TrialExecutor
     done: dict[int, TrialRecord]
     progress: Progress
+    steps: Steps = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.steps = Steps(self.executor, self.done, self.progress)
 
     def run(self) -> dict:
         """Run (or resume) the whole experiment; return the evaluation summary."""
-        (self.run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
         batch = self.collect_batch()
-        curriculum = self._curriculum(self.design, batch)
-        self._train(0, batch, curriculum)
+        curriculum = self._curriculum(batch)
+        self.steps.train(self._checkpoint(0), 0, batch, self.profile.train, curriculum.order, None)
         data = list(batch)
         for k, control in enumerate(curriculum.order, 1):
             self.executor.use_model(self._checkpoint(k - 1))
             sampling = Sampling("cassl_stage", stage_dimension=control, learned=curriculum.order[:k - 1])
-            data += self._collect(f"stage {k} ({control})",
-                                  [t for t in self.plan if t.phase == CURRICULUM and t.stage == k], lambda t: sampling)
-            self._train(k, data, curriculum)
+            data += self.steps.collect(f"stage {k} ({control})",
+                                       [t for t in self.plan if t.phase == CURRICULUM and t.stage == k],
+                                       lambda t: sampling)
+            self.steps.train(self._checkpoint(k), k, data, self.profile.train, curriculum.order,
+                             self._checkpoint(k - 1))
         return self.evaluate({stage: self._checkpoint(stage) for stage in self._evaluated_stages()})
 
     def collect_batch(self) -> list[TrialRecord]:
         """The plan's quasi-random batch (its Saltelli design rows), d0 of Algorithm 1."""
-        return self._collect("sensitivity", [t for t in self.plan if t.phase == SENSITIVITY],
-                             lambda t: Sampling("quasi_random", values=self.design.values[t.design_row]))
+        return self.steps.collect("sensitivity", [t for t in self.plan if t.phase == SENSITIVITY],
+                                  lambda t: Sampling("quasi_random", values=self.design.values[t.design_row]))
 
     @cached_property
-    def design(self):
+    def design(self) -> Design:
         """The profile's Saltelli design (sobol_n base samples, seeded)."""
         return sobol_design(self.profile.sobol_n, self.profile.seed)
 
-    def _collect(self, label: str, trials: list[PlannedTrial], sampling: Callable[[PlannedTrial], Sampling]):
-        """The step's records in plan order: those already done, and the rest run now."""
-        ours = {t.trial_id for t in trials}
-        finished = [self.done[t.trial_id] for t in trials if t.trial_id in self.done]
-        if finished:
-            self.progress(label, len(finished), len(trials), sum(r.success for r in finished))
-        for record in self.executor.run_trials([t for t in trials if t.trial_id not in self.done], sampling):
-            if record.trial_id not in ours:
-                raise RuntimeError(f"the executor returned trial {record.trial_id}, not one of step {label}")
-            self.done[record.trial_id] = record
-            finished.append(record)
-            self.progress(label, len(finished), len(trials), sum(r.success for r in finished))
-        return [self.done[t.trial_id] for t in trials]
-
-    def _curriculum(self, design, batch: list[TrialRecord]) -> Curriculum:
-        y = design_outcomes(batch, len(design))
-        indices = {"trials": analyze(design, y, seed=self.profile.seed)}
-        if self.profile.sensitivity_source == "surrogate":
-            surrogate = fit_surrogate(design.values, y)
-            indices["surrogate"] = surrogate_indices(surrogate, SURROGATE_N, self.profile.seed)
-        used: Indices = indices[self.profile.sensitivity_source]
-        labelled = np.isfinite(y)
-        _write_json(self.run_dir / "indices.json", {
-            "source": self.profile.sensitivity_source, "design_rows": len(design), "labelled": int(labelled.sum()),
-            "success_rate": float(np.nanmean(y)), **{k: v.to_dict() for k, v in indices.items()},
-        })
+    def _curriculum(self, batch: list[TrialRecord]) -> Curriculum:
+        sources = ("trials", "surrogate") if self.profile.sensitivity_source == "surrogate" else ("trials",)
+        indices = batch_indices(self.design, batch, self.profile.seed, sources)
+        write_indices(self.run_dir / "indices.json", self.profile.sensitivity_source, self.design, batch, indices)
+        used = indices[self.profile.sensitivity_source]
         curriculum = fixed_order(self.profile.order) if self.profile.order else rank(used)
-        _write_json(self.run_dir / "curriculum.json", {
-            "order": list(curriculum.order), "fixed": self.profile.order is not None,
-            "steps": [{"remaining": list(s.remaining), "chosen": list(s.chosen), "E": s.energy}
-                      for s in curriculum.steps],
-        })
+        write_curriculum(self.run_dir / "curriculum.json", curriculum, fixed=self.profile.order is not None)
         return curriculum
 
     def _checkpoint(self, stage: int) -> Path:
         return self.run_dir / "checkpoints" / f"stage_{stage}.pt"
-
-    def _train(self, stage: int, records: list[TrialRecord], curriculum: Curriculum) -> None:
-        """M_stage on the records so far, fine-tuned from M_{stage-1}; kept if trained on this data and config."""
-        config = self.profile.train
-        data = build_dataset(records, config.network.input_size)
-        path = self._checkpoint(stage)
-        try:
-            if load_checkpoint(path, expect=config.network).trained_as(config, data.digest()):
-                return
-        except CheckpointError:
-            pass
-        previous = load_checkpoint(self._checkpoint(stage - 1), expect=config.network).model if stage else None
-        self.progress(f"training M{stage} on {len(data)} trials", 0, 1, 0)
-        model, _ = train_stage(data, config, model=previous)
-        save_checkpoint(path, model, config, data.digest(), stage, curriculum.order)
-        self.progress(f"training M{stage} on {len(data)} trials", 1, 1, 0)
 
     def _evaluated_stages(self) -> list[int]:
         return sorted({t.stage for t in self.plan if t.phase == EVALUATION})
@@ -156,7 +95,7 @@ class Algorithm1:
         for stage in self._evaluated_stages():
             self.executor.use_model(checkpoints[stage])
             mine = [t for t in trials if t.stage == stage]
-            records = self._collect(f"evaluation of M{stage}", mine, lambda t: Sampling("greedy"))
+            records = self.steps.collect(f"evaluation of M{stage}", mine, lambda t: Sampling("greedy"))
             for t, r in zip(mine, records):
                 entry = results.setdefault(f"M{stage}", {}).setdefault(t.eval_set, {"trials": 0, "successes": 0})
                 entry["trials"] += 1
@@ -164,11 +103,37 @@ class Algorithm1:
         for sets in results.values():
             for entry in sets.values():
                 entry["success_rate"] = entry["successes"] / entry["trials"]
-        _write_json(self.run_dir / "evaluation.json", results)
+        write_json(self.run_dir / "evaluation.json", results)
         return results
 
 
-def _write_json(path: Path, data: dict) -> None:
+def batch_indices(design: Design, batch: Sequence[TrialRecord], seed: int,
+                  sources: Sequence[str]) -> dict[str, Indices]:
+    """Sobol indices of the batch's outcomes: from the trials, and/or from a logistic surrogate fitted to them
+    and analysed on a dense design of SURROGATE_N base samples."""
+    y = design_outcomes(batch, len(design))
+    indices = {"trials": analyze(design, y, seed=seed)} if "trials" in sources else {}
+    if "surrogate" in sources:
+        indices["surrogate"] = surrogate_indices(fit_surrogate(design.values, y), SURROGATE_N, seed)
+    return indices
+
+
+def write_indices(path: Path, source: str, design: Design, batch: Sequence[TrialRecord],
+                  indices: dict[str, Indices]) -> None:
+    y = design_outcomes(batch, len(design))
+    write_json(path, {"source": source, "design_rows": len(design), "labelled": int(np.isfinite(y).sum()),
+                      "success_rate": float(np.nanmean(y)), **{k: v.to_dict() for k, v in indices.items()}})
+
+
+def write_curriculum(path: Path, curriculum: Curriculum, fixed: bool) -> None:
+    write_json(path, {"order": list(curriculum.order), "fixed": fixed,
+                      "steps": [{"remaining": list(s.remaining), "chosen": list(s.chosen), "E": s.energy}
+                                for s in curriculum.steps]})
+
+
+def write_json(path: Path, data: dict) -> None:
+    """Write atomically (a temporary file renamed over the old one)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2))
     tmp.replace(path)

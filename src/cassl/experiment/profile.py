@@ -11,6 +11,11 @@
       A: {split: A, trials_per_object: 2, placement: random}
       C: {split: C, trials_per_object: 8, placement: canonical}
     trial: {timeout_s: 30, retries: 2}
+    study:                                          # optional: `cassl study` (see cassl.experiment.study)
+      placement_seed: 1                             # the paired evaluation's placements, the same for every model
+      evaluation: {A: {split: A, trials_per_object: 10, placement: random}, ...}
+      stage_evaluation: {A: 20, B: 20}              # curriculum models CL1..CL5: the first N placements of a set
+      staged_epsilon: 0.15                          # staged learning's on-policy exploration (epsilon-greedy)
 """
 
 from __future__ import annotations
@@ -38,6 +43,16 @@ class EvalSet:
 
 
 @dataclass(frozen=True)
+class StudySettings:
+    """What `cassl study` adds to a profile: the paired evaluation protocol and the baselines' settings."""
+
+    placement_seed: int
+    evaluation: tuple[EvalSet, ...]
+    stage_evaluation: tuple[tuple[str, int], ...]  # (set, first N placements) for the intermediate stages
+    staged_epsilon: float
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     seed: int
@@ -53,6 +68,7 @@ class Profile:
     evaluation: tuple[EvalSet, ...]
     trial_timeout_s: float
     retries: int
+    study: StudySettings | None = None
 
     @property
     def sensitivity_trials(self) -> int:
@@ -84,13 +100,7 @@ def _profile(d: dict) -> Profile:
         raise ValueError(f"curriculum.order must be 'auto' or name each of {', '.join(NAMES)} once")
     if sens.get("source", "trials") not in ("trials", "surrogate"):
         raise ValueError("sensitivity.source must be 'trials' or 'surrogate'")
-    evaluation = tuple(
-        EvalSet(name, str(e["split"]), int(e["trials_per_object"]), str(e.get("placement", "random")))
-        for name, e in d["evaluation"].items()
-    )
-    for e in evaluation:
-        if e.placement not in PLACEMENTS or e.trials_per_object < 1:
-            raise ValueError(f"evaluation.{e.name}: placement must be one of {PLACEMENTS}, trials_per_object >= 1")
+    evaluation = _eval_sets(d["evaluation"], "evaluation")
     profile = Profile(
         name=str(d["name"]), seed=int(d["seed"]), sobol_n=int(sens["sobol_n"]),
         sensitivity_source=str(sens.get("source", "trials")), order=order, stage_trials=int(cur["stage_trials"]),
@@ -102,7 +112,30 @@ def _profile(d: dict) -> Profile:
         ),
         n_patches=int(d["policy"]["n_patches"]), train_split=str(d["objects"]["train"]), evaluation=evaluation,
         trial_timeout_s=float(trial["timeout_s"]), retries=int(trial["retries"]),
+        study=_study(d["study"]) if "study" in d else None,
     )
     if profile.sobol_n < 2 or profile.stage_trials < 1 or profile.n_patches < 1 or profile.retries < 0:
         raise ValueError("sobol_n >= 2, stage_trials >= 1, n_patches >= 1 and retries >= 0 are required")
     return profile
+
+
+def _eval_sets(d: dict, where: str) -> tuple[EvalSet, ...]:
+    sets = tuple(EvalSet(name, str(e["split"]), int(e["trials_per_object"]), str(e.get("placement", "random")))
+                 for name, e in d.items())
+    for e in sets:
+        if e.placement not in PLACEMENTS or e.trials_per_object < 1:
+            raise ValueError(f"{where}.{e.name}: placement must be one of {PLACEMENTS}, trials_per_object >= 1")
+    return sets
+
+
+def _study(d: dict) -> StudySettings:
+    evaluation = _eval_sets(d["evaluation"], "study.evaluation")
+    stage_evaluation = tuple((str(k), int(v)) for k, v in d.get("stage_evaluation", {}).items())
+    names = {e.name for e in evaluation}
+    for name, n in stage_evaluation:
+        if name not in names or n < 1:
+            raise ValueError(f"study.stage_evaluation.{name}: must name a set of study.evaluation, with N >= 1")
+    eps = float(d.get("staged_epsilon", 0.15))
+    if not 0.0 <= eps <= 1.0:
+        raise ValueError("study.staged_epsilon must be in [0, 1]")
+    return StudySettings(int(d.get("placement_seed", 1)), evaluation, stage_evaluation, eps)

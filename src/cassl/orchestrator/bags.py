@@ -25,6 +25,13 @@ def closed_bags(bag_dir: Path, skip: str = "") -> list[Path]:
 
 def done_trials(bag_dir: Path, session: str, skip: str = "") -> dict[int, TrialRecord]:
     """This session's trial records in the run's bags, by trial id."""
+    return done_by_session(bag_dir, skip).get(session, {})
+
+
+def done_by_session(bag_dir: Path, skip: str = "") -> dict[str, dict[int, TrialRecord]]:
+    """Every trial record in the run's bags, by session and trial id."""
     bags = closed_bags(bag_dir, skip)
-    records = load_trials(bags) if bags else []
-    return {r.trial_id: r for r in records if r.session == session}
+    sessions: dict[str, dict[int, TrialRecord]] = {}
+    for r in load_trials(bags) if bags else []:
+        sessions.setdefault(r.session, {})[r.trial_id] = r
+    return sessions

@@ -29,7 +29,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from cassl.experiment.algorithm import Sampling
+from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.profile import Profile
 from cassl.image_conversion import from_image_msg
@@ -51,7 +51,8 @@ from cassl_sim.objects import canonical_yaw
 from cassl_sim.trial import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl_sim.world import WORKSPACE
 
-POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY}
+POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY,
+                "epsilon_greedy": GetGraspPolicy.Request.MODE_EPSILON_GREEDY, "random": GetGraspPolicy.Request.MODE_RANDOM}
 PLAN_OUTCOMES = {PlanArm.Request.RESULT_UNREACHABLE: GraspTrial.OUTCOME_UNREACHABLE,
                  PlanArm.Request.RESULT_GOAL_IN_COLLISION: GraspTrial.OUTCOME_COLLISION,
                  PlanArm.Request.RESULT_NO_PLAN: GraspTrial.OUTCOME_PLAN_FAILED,
@@ -153,6 +154,9 @@ class GraphExecutor:
         self.background_stale = True  # learned on the first trial, and again after a detection other than one object
 
     # ---- TrialExecutor ------------------------------------------------------------------------------------
+    def use_session(self, session: str) -> None:
+        self.session = session
+
     def use_model(self, checkpoint: Path) -> None:
         response = self.calls.service(self.load, LoadPolicy.Request(checkpoint=str(Path(checkpoint).resolve())),
                                       self.timeouts.policy)
@@ -274,7 +278,8 @@ class GraphExecutor:
             return
         request = GetGraspPolicy.Request(image=rgb, object=obj, mode=POLICY_MODES[sampling.mode],
                                          stage_dimension=sampling.stage_dimension,
-                                         learned_dimensions=list(sampling.learned), seed=trial.seed)
+                                         learned_dimensions=list(sampling.learned), epsilon=sampling.epsilon,
+                                         seed=trial.seed)
         response = self.calls.service(self.policy, request, self.timeouts.policy)
         if not response.success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"policy: {response.message}")

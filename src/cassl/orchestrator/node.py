@@ -2,7 +2,8 @@
 
 Parameters (config/orchestrator.yaml): run_dir (the run folder; its name is the session), profile (name or
 path), task (experiment: the whole of Algorithm 1; collect: only its quasi-random batch; evaluate: the
-profile's evaluation sets with one checkpoint), checkpoint (for evaluate), bag_dir (under run_dir),
+profile's evaluation sets with one checkpoint; study: cassl.experiment.study over study_methods and
+study_seeds, sessions seed_S/UNIT), checkpoint (for evaluate), bag_dir (under run_dir),
 current_bag (the bag the recorder of this launch writes, not read back), robots (the robots' namespaces:
 [""] for the one robot of the root namespace, ["/robot_0", "/robot_1", ...] for several), timeout_* (seconds
 per try of each call), replan_budget and startup_timeout.
@@ -26,9 +27,11 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
+from cassl.experiment.methods import check_methods
 from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
 from cassl.experiment.profile import load_profile
-from cassl.orchestrator.bags import done_trials
+from cassl.experiment.study import Study
+from cassl.orchestrator.bags import done_by_session, done_trials
 from cassl.orchestrator.executor import GraphExecutor, Timeouts
 from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.robots import RobotPool
@@ -37,7 +40,7 @@ from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_msgs.msg import GraspTrial
 from cassl_sim.objects import splits
 
-TASKS = ("experiment", "collect", "evaluate")
+TASKS = ("experiment", "collect", "evaluate", "study")
 SPLIT_NAMES = {"A": "set_a", "B": "set_b", "C": "set_c"}  # the profiles' names for the sim's test sets
 NAMESPACE = re.compile(r"^(/[A-Za-z][A-Za-z0-9_]*)*$")
 
@@ -69,6 +72,14 @@ class OrchestratorNode(Node):
                 self.eval_stage = load_checkpoint(self.checkpoint).stage
             except CheckpointError as exc:
                 raise ConfigError(f"orchestrator: {exc}") from None
+        if self.task == "study":
+            try:
+                self.study_methods = check_methods([str(m) for m in p("study_methods", ["cassl"]).value])
+            except ValueError as exc:
+                raise ConfigError(f"orchestrator: {exc}") from None
+            self.study_seeds = tuple(int(s) for s in p("study_seeds", [0]).value)
+            if self.profile.study is None:
+                raise ConfigError(f"orchestrator: profile {self.profile.name} has no study section")
         defaults = Timeouts()
         timeouts = Timeouts(**{k: float(p(f"timeout_{k}", v).value) for k, v in vars(defaults).items()})
         replan_budget = float(p("replan_budget", 5.0).value)
@@ -128,6 +139,10 @@ class OrchestratorNode(Node):
     def _work(self) -> None:
         try:
             self._wait_for_graph()
+            if self.task == "study":
+                self._study()
+                self.code = 0
+                return
             plan = self._plan()
             done = done_trials(self.bag_dir, self.run_dir.name, self.current_bag)
             self._say(f"profile {self.profile.name}, task {self.task}: {len(plan)} planned trials, {len(done)} "
@@ -145,5 +160,26 @@ class OrchestratorNode(Node):
                 self._say(f"{self.task} done: evaluation {summary}")
             self.code = 0
         except Exception:
-            self.get_logger().error(f"experiment failed:\n{traceback.format_exc()}")
+            self.get_logger().error(f"{self.task} failed:\n{traceback.format_exc()}")
             self.code = 1
+
+    def _study(self) -> None:
+        study = Study(self.profile, self.study_methods, self.study_seeds, self.run_dir, RobotPool(self.robots),
+                      done_by_session(self.bag_dir, self.current_bag), lambda *a: None, object_splits)
+        counted = _Counted(study.done)
+        study.progress = ProgressLines(self._say, counted, study.planned)
+        self._say(f"profile {self.profile.name}, study of {', '.join(self.study_methods)} over seeds "
+                  f"{', '.join(map(str, self.study_seeds))}: {study.planned} planned trials, {len(counted)} already in "
+                  f"the bags of {self.run_dir}")
+        study.run()
+        self._say("study done")
+
+
+class _Counted:
+    """The trials done in all sessions, as one count (for the progress lines)."""
+
+    def __init__(self, sessions: dict[str, dict]) -> None:
+        self.sessions = sessions
+
+    def __len__(self) -> int:
+        return sum(len(d) for d in self.sessions.values())

@@ -22,7 +22,7 @@ class ProgressLines:
         self.start, self.first = time.monotonic(), len(done)
 
     def __call__(self, label: str, n: int, total: int, successes: int) -> None:
-        if label.startswith("training"):
+        if label.rsplit(": ", 1)[-1].startswith("training"):  # a study prefixes "seed S UNIT: "
             self.say(f"{label}: {'done' if n == total else 'started'}")
             return
         line = f"{label}: {n}/{total} trials, success {successes / n:.0%}"

@@ -13,7 +13,7 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
-from cassl.experiment.algorithm import Sampling
+from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import PlannedTrial
 from cassl.orchestrator.executor import GraphExecutor
 from cassl_learner.datasets import TrialRecord
@@ -26,6 +26,10 @@ class RobotPool:
         if not robots:
             raise ValueError("a robot pool needs at least one robot")
         self.robots = list(robots)
+
+    def use_session(self, session: str) -> None:
+        for robot in self.robots:
+            robot.use_session(session)
 
     def use_model(self, checkpoint: Path) -> None:
         self.robots[0].use_model(checkpoint)  # the policy server is shared
