@@ -16,3 +16,4 @@ study:
     C: {split: B, trials_per_object: 1, placement: canonical}
   stage_evaluation: {A: 2}
   staged_epsilon: 0.15
+  stability_resamples: 10

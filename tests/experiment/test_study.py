@@ -103,7 +103,7 @@ def test_a_study_runs_every_method_on_the_same_placements(profile, tmp_path):
     assert scratch.train.new_weight == 1.0
     staged = tmp_path / "seed_0" / "staged" / "checkpoints"
     assert (staged / "stage_1.pt").is_file() and (staged / "stage_2.pt").is_file()
-    assert results["stability"]["trials"]["resamples"] == 200
+    assert results["stability"]["trials"]["resamples"] == 10
     assert any("seed 0 cassl: stage 1" in line[0] for line in lines)
 
 

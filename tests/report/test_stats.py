@@ -1,9 +1,10 @@
 """Wilson intervals against known values (scipy's binomtest gives the same score interval)."""
 
+import numpy as np
 import pytest
 from scipy.stats import binomtest
 
-from cassl.report.stats import rate_with_interval, wilson_interval
+from cassl.report.stats import mcnemar_exact, mean_interval, paired_difference, rate_with_interval, wilson_interval
 
 
 @pytest.mark.parametrize("k,n", [(0, 10), (3, 10), (10, 10), (40, 300), (150, 300), (1, 1000)])
@@ -18,3 +19,37 @@ def test_rate_with_interval_and_bad_input():
     assert wilson_interval(0, 0) == (0.0, 1.0)
     with pytest.raises(ValueError):
         wilson_interval(5, 3)
+
+
+def test_mcnemar_is_the_exact_binomial_test_of_the_discordant_pairs():
+    assert mcnemar_exact(93, 55) == pytest.approx(binomtest(93, 148, 0.5).pvalue)
+    assert mcnemar_exact(93, 55) == pytest.approx(0.0023, abs=2e-4)  # the evaluation-power note's 0.002
+    assert mcnemar_exact(0, 0) == 1.0 and mcnemar_exact(5, 5) == pytest.approx(1.0)
+
+
+def test_paired_difference_counts_discordant_pairs_and_brackets_the_difference():
+    a = [1] * 30 + [0] * 10 + [1] * 20 + [0] * 40  # 50 of 100
+    b = [1] * 30 + [1] * 10 + [0] * 20 + [0] * 40  # 40 of 100
+    out = paired_difference(a, b, resamples=4000)
+    assert out["difference"] == pytest.approx(0.10) and (out["a_only"], out["b_only"]) == (20, 10)
+    assert out["ci95"][0] < 0.10 < out["ci95"][1]
+    # the bootstrap's half-width is that of the paired differences' mean: sd(d) / sqrt(n) * 1.96
+    d = np.array(a) - np.array(b)
+    half = 1.96 * d.std() / np.sqrt(len(d))
+    assert (out["ci95"][1] - out["ci95"][0]) / 2 == pytest.approx(half, rel=0.1)
+    assert out["mcnemar_p"] == pytest.approx(binomtest(20, 30).pvalue)
+    with pytest.raises(ValueError):
+        paired_difference([1, 0], [1])
+
+
+def test_strata_pool_their_discordant_pairs_and_average_their_differences():
+    a = [[1, 1, 0, 0], [1, 0, 0, 0]]
+    b = [[0, 1, 0, 0], [0, 0, 1, 0]]
+    out = paired_difference(a, b, resamples=100)
+    assert (out["a_only"], out["b_only"], out["pairs"]) == (2, 1, 8) and out["difference"] == pytest.approx(1 / 8)
+
+
+def test_mean_interval_is_students_t():
+    out = mean_interval([0.1, 0.2, 0.3])
+    assert out["mean"] == pytest.approx(0.2) and out["ci95"] == pytest.approx([0.2 - 0.2484, 0.2 + 0.2484], abs=1e-3)
+    assert mean_interval([0.5])["ci95"] is None

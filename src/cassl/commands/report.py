@@ -1,4 +1,4 @@
-"""Report on a run folder of `cassl run`: `cassl report RUN_DIR [--out DIR]`.
+"""Report on a run folder of `cassl run` or a study folder of `cassl study`: `cassl report DIR [--out DIR]`.
 
 Reads the trial records (/cassl/trials) of the run's closed bags and its indices.json, curriculum.json
 and evaluation.json, and writes into RUN_DIR/report/ (or --out): report.md (profile and session, trials
@@ -7,6 +7,12 @@ half-widths, the curriculum order step by step, success rate per model and evalu
 each trial step and trials per minute), report.json (the same numbers) and the figures
 learning_curve.png, outcomes.png, sensitivity.png and evaluation.png. A partial run is reported as far
 as it goes: a missing JSON file or unclosed bag is a warning and the report says what is missing.
+
+A study folder (it has study.json) gets the study's report instead (cassl.report.study_summary): report.md,
+study_summary.json, methods.png, stages.png, learning_curves.png, s2_seed_S.png and a montage of each
+replicate's grasps (cut from the bags when the folder has them, else the replicates' own montage.png). It
+reads only study.json and seed_S/results.json, so the compact copy committed under docs/results/ gives the
+same numbers.
 """
 
 from __future__ import annotations
@@ -32,6 +38,9 @@ def run(args: argparse.Namespace) -> int:
 
 def write_report(run_dir: Path, out: Path | None = None) -> None:
     """Write the report of `run_dir` into `out` (default RUN_DIR/report) and print what was written."""
+    if (run_dir / "study.json").is_file():
+        write_study_report(run_dir, out or run_dir / "report")
+        return
     from cassl.report.figures import write_figures
     from cassl.report.markdown import render
     from cassl.report.run_folder import RESULTS, read_run_folder
@@ -57,3 +66,37 @@ def write_report(run_dir: Path, out: Path | None = None) -> None:
     missing = f"; missing {', '.join(f'{m}.json' for m in folder.missing)}" if folder.missing else ""
     print(f"{summary['trials']} trials of session {', '.join(summary['sessions'])} "
           f"(profile {summary['profile'] or 'unknown'}); success per stage: {stages or 'none'}{missing}")
+
+
+def write_study_report(study_dir: Path, out: Path) -> None:
+    """The study's report from its compact results (and montages from its bags when it has them)."""
+    import shutil
+
+    from cassl.report.montage import write_montages
+    from cassl.report.study_figures import write_study_figures
+    from cassl.report.study_markdown import render_study
+    from cassl.report.study_summary import build_study_summary, read_study
+
+    study, replicates = read_study(study_dir)
+    summary = build_study_summary(study, replicates)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        write_montages(study_dir, [r["seed"] for r in replicates])
+        montages = []
+        for r in replicates:
+            source = study_dir / f"seed_{r['seed']}" / "montage.png"
+            if source.is_file():
+                target = out / f"montage_seed_{r['seed']}.png"
+                if source.resolve() != target.resolve():
+                    shutil.copyfile(source, target)
+                montages.append(target.name)
+        figures = write_study_figures(summary, out)
+        (out / "study_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        (out / "report.md").write_text(render_study(summary, [f.name for f in figures], montages))
+    except OSError as e:
+        raise ConfigError(f"cannot write the report to {out}: {e}") from None
+    for path in [out / "report.md", out / "study_summary.json", *figures]:
+        print(f"wrote {path}")
+    novel = summary["aggregate"]
+    print(f"study {study['profile']}: {len(replicates)} replicate(s); novel-object success: " +
+          ", ".join(f"{m} {100 * a['novel_mean']['mean']:.1f}%" for m, a in novel.items()))

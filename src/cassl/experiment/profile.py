@@ -16,6 +16,7 @@
       evaluation: {A: {split: A, trials_per_object: 10, placement: random}, ...}
       stage_evaluation: {A: 20, B: 20}              # curriculum models CL1..CL5: the first N placements of a set
       staged_epsilon: 0.15                          # staged learning's on-policy exploration (epsilon-greedy)
+      stability_resamples: 200                      # bootstrap resamples of the batch for the ranking's stability
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ class StudySettings:
     evaluation: tuple[EvalSet, ...]
     stage_evaluation: tuple[tuple[str, int], ...]  # (set, first N placements) for the intermediate stages
     staged_epsilon: float
+    stability_resamples: int = 200
 
 
 @dataclass(frozen=True)
@@ -138,4 +140,7 @@ def _study(d: dict) -> StudySettings:
     eps = float(d.get("staged_epsilon", 0.15))
     if not 0.0 <= eps <= 1.0:
         raise ValueError("study.staged_epsilon must be in [0, 1]")
-    return StudySettings(int(d.get("placement_seed", 1)), evaluation, stage_evaluation, eps)
+    resamples = int(d.get("stability_resamples", 200))
+    if resamples < 1:
+        raise ValueError("study.stability_resamples must be at least 1")
+    return StudySettings(int(d.get("placement_seed", 1)), evaluation, stage_evaluation, eps, resamples)

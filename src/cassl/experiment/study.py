@@ -36,7 +36,6 @@ from cassl_learner.design import sobol_design
 from cassl_learner.stability import ranking_stability
 
 BATCH = "batch"
-STABILITY_RESAMPLES = 200
 
 
 class StudyExecutor(TrialExecutor, Protocol):
@@ -180,7 +179,8 @@ class Replicate:
         if path.is_file():
             return json.loads(path.read_text())
         y = design_outcomes(batch, len(self.design))
-        stability = {source: ranking_stability(self.design, y, source, STABILITY_RESAMPLES, self.seed, SURROGATE_N)
+        n = self.profile.study.stability_resamples
+        stability = {source: ranking_stability(self.design, y, source, n, self.seed, SURROGATE_N)
                      for source in ("trials", "surrogate")}
         write_json(path, stability)
         return stability

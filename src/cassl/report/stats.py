@@ -1,8 +1,11 @@
-"""Interval estimates for success rates."""
+"""Interval estimates and paired tests for success rates."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+
+import numpy as np
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
@@ -22,3 +25,43 @@ def rate_with_interval(successes: int, trials: int) -> dict:
     low, high = wilson_interval(successes, trials)
     return {"successes": successes, "trials": trials, "rate": round(successes / trials, 4) if trials else None,
             "ci95": [round(low, 4), round(high, 4)]}
+
+
+def mcnemar_exact(a_only: int, b_only: int) -> float:
+    """Two-sided exact McNemar p-value from the discordant pairs (A succeeded alone, B succeeded alone)."""
+    from scipy.stats import binomtest
+
+    n = a_only + b_only
+    return 1.0 if n == 0 else float(binomtest(a_only, n, 0.5).pvalue)
+
+
+def paired_difference(a: Sequence[int], b: Sequence[int], resamples: int = 10000, seed: int = 0) -> dict:
+    """Success of A minus B on the same placements (0/1 each): the difference, its 95% bootstrap interval
+    over placements (percentile), the discordant counts and the exact McNemar p-value.
+
+    Several strata (replicates on the same placements) are given as 2-D arrays, one row each: the placements
+    are resampled jointly across rows, the difference is the mean over rows and the McNemar test pools the
+    discordant pairs of all rows (a test stratified by row)."""
+    x, y = np.atleast_2d(np.asarray(a, dtype=float)), np.atleast_2d(np.asarray(b, dtype=float))
+    if x.shape != y.shape or x.shape[1] == 0:
+        raise ValueError(f"paired outcomes need the same non-empty shape, got {x.shape} and {y.shape}")
+    d = x - y
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(d.shape[1], size=(resamples, d.shape[1]))
+    boot = d[:, picks].mean(axis=2).mean(axis=0)
+    a_only, b_only = int((d > 0).sum()), int((d < 0).sum())
+    return {"difference": round(float(d.mean()), 4),
+            "ci95": [round(float(np.percentile(boot, 2.5)), 4), round(float(np.percentile(boot, 97.5)), 4)],
+            "a_only": a_only, "b_only": b_only, "pairs": int(d.size), "mcnemar_p": mcnemar_exact(a_only, b_only)}
+
+
+def mean_interval(values: Sequence[float]) -> dict:
+    """The mean of per-replicate values with its 95% t interval (no interval for a single value)."""
+    from scipy.stats import t
+
+    v = np.asarray(values, dtype=float)
+    if len(v) < 2:
+        return {"mean": round(float(v.mean()), 4), "ci95": None, "n": len(v)}
+    half = float(t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
+    return {"mean": round(float(v.mean()), 4), "ci95": [round(float(v.mean()) - half, 4),
+                                                        round(float(v.mean()) + half, 4)], "n": len(v)}

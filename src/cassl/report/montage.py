@@ -1,0 +1,31 @@
+"""A montage of each replicate's grasps, cut from the study's bags: the crops cassl's final model saw on the
+paired evaluation, successes above and failures below, with the patch centre and the controls."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from cassl.report.study_figures import DPI, PHASE_EVALUATION, montage
+
+REFERENCE_SESSION = "seed_{seed}/cassl"
+
+
+def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
+    """seed_S/montage.png for each replicate whose records are in study_dir/bags (kept as is when there are
+    none, as in a committed copy)."""
+    from cassl.bag.trials import load_trials
+    from cassl.report.run_folder import closed_bags
+
+    if not (study_dir / "bags").is_dir():
+        return
+    bags = closed_bags(study_dir / "bags", [])
+    records = load_trials(bags)
+    for seed in seeds:
+        session = REFERENCE_SESSION.format(seed=seed)
+        final = max((r.stage for r in records if r.session == session and r.phase == PHASE_EVALUATION), default=None)
+        chosen = [r for r in records if r.session == session and r.phase == PHASE_EVALUATION and r.stage == final]
+        figure = montage(chosen, f"cassl M{final}, seed {seed}: greedy grasps on the paired evaluation "
+                                 "(θ α β in degrees, h height, m mode, f force)")
+        if figure is not None:
+            figure.savefig(study_dir / f"seed_{seed}" / "montage.png", dpi=DPI)

@@ -1,0 +1,66 @@
+"""`cassl report` on a tiny study (run with the synthetic executor): the whole report, every figure it quotes
+computed from the results, and the same numbers from the compact copy that docs/results/ keeps."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+from synthetic_executor import SyntheticExecutor
+
+from cassl.commands.report import write_report
+from cassl.experiment.profile import load_profile
+from cassl.experiment.study import Study
+from cassl.report.stats import mcnemar_exact
+
+SPLITS = {"train": [f"t{i}" for i in range(6)], "A": [f"t{i}" for i in range(3)], "B": ["b0", "b1", "b2", "b3"]}
+METHODS = ("cassl", "random_exploration", "staged")
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    (folder / "study.json").write_text(json.dumps({"command": "cassl study --profile tiny", "profile": "tiny",
+                                                   "methods": list(METHODS), "seeds": [0, 1], "commit": "test"}))
+    Study(load_profile("tiny"), METHODS, (0, 1), folder, SyntheticExecutor(), {}, lambda *a: None,
+          lambda: SPLITS).run()
+    return folder
+
+
+def test_the_report_quotes_numbers_computed_from_the_outcomes(study_dir, capsys):
+    write_report(study_dir)
+    out = study_dir / "report"
+    text = (out / "report.md").read_text()
+    for name in ("methods.png", "stages.png", "learning_curves.png", "s2_seed_0.png", "s2_seed_1.png"):
+        assert (out / name).stat().st_size > 1000
+    summary = json.loads((out / "study_summary.json").read_text())
+    r0 = json.loads((study_dir / "seed_0" / "results.json").read_text())
+    staged = np.array(r0["methods"]["staged"]["models"]["M2"]["sets"]["C"]["success"])
+    cassl = np.array(r0["methods"]["cassl"]["models"]["M6"]["sets"]["C"]["success"])
+    row = summary["replicates"][0]["models"]["staged"]
+    assert row["novel"]["successes"] == staged.sum() and row["novel"]["trials"] == len(staged) == 4
+    vs = row["vs_cassl"]["novel"]
+    assert vs["difference"] == pytest.approx((staged - cassl).mean())
+    assert vs["mcnemar_p"] == pytest.approx(mcnemar_exact(int((staged > cassl).sum()), int((staged < cassl).sum())))
+    both = [json.loads((study_dir / f"seed_{s}" / "results.json").read_text()) for s in (0, 1)]
+    pooled = [np.array(r["methods"]["staged"]["models"]["M2"]["sets"]["C"]["success"]) -
+              np.array(r["methods"]["cassl"]["models"]["M6"]["sets"]["C"]["success"]) for r in both]
+    assert summary["aggregate"]["staged"]["vs_cassl"]["difference"] == pytest.approx(np.concatenate(pooled).mean())
+    assert summary["aggregate"]["staged"]["vs_cassl"]["pairs"] == 8
+    assert f"{100 * row['novel']['rate']:.1f}%" in text and "Table III analogue" in text and "Fig. 6" in text
+    assert "Ranking stability" in text and "paper's 4 trials a cell" in text
+    assert "study tiny: 2 replicate(s)" in capsys.readouterr().out
+
+
+def test_the_committed_compact_results_give_the_same_report(study_dir, tmp_path):
+    write_report(study_dir)
+    compact = tmp_path / "compact"
+    compact.mkdir()
+    shutil.copy(study_dir / "study.json", compact)
+    for seed in (0, 1):
+        (compact / f"seed_{seed}").mkdir()
+        shutil.copy(study_dir / f"seed_{seed}" / "results.json", compact / f"seed_{seed}")
+    write_report(compact)
+    assert (json.loads((compact / "report" / "study_summary.json").read_text()) ==
+            json.loads((study_dir / "report" / "study_summary.json").read_text()))
+    assert (compact / "report" / "report.md").read_text() == (study_dir / "report" / "report.md").read_text()
