@@ -12,3 +12,11 @@ evaluation:
   B: {split: B, trials_per_object: 5, placement: random}
   C: {split: C, trials_per_object: 8, placement: canonical}
 trial: {timeout_s: 60, retries: 2}
+study:                                         # the paper's Table III protocol (50 trials a cell on A and B)
+  placement_seed: 1
+  evaluation:
+    A: {split: A, trials_per_object: 5, placement: random}
+    B: {split: B, trials_per_object: 5, placement: random}
+    C: {split: C, trials_per_object: 8, placement: canonical}
+  stage_evaluation: {A: 50, B: 50}             # Fig. 6: every stage on Sets A and B
+  staged_epsilon: 0.15

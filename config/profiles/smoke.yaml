@@ -11,3 +11,11 @@ objects: {train: A}
 evaluation:
   B: {split: B, trials_per_object: 1, placement: random}   # 10 objects, for M0 and M6
 trial: {timeout_s: 20, retries: 1}
+study:                                         # `cassl study --profile smoke` (tests/orchestrator/test_study_graph.py)
+  placement_seed: 1
+  evaluation:
+    A: {split: A, trials_per_object: 1, placement: random}     # seen (smoke learns on split A)
+    C: {split: B, trials_per_object: 1, placement: canonical}  # novel
+  stage_evaluation: {A: 2}
+  staged_epsilon: 0.15
+  stability_resamples: 10

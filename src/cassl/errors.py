@@ -1,6 +1,9 @@
 """Exceptions with a meaning for the CLI and the node runner."""
 
 
+EXIT_DISK_FULL = 4  # a node's exit code when it could not write to disk (full, or an I/O error)
+
+
 class ConfigError(Exception):
     """A graph file, parameter, topic type or other user input is invalid: one line, exit code 2."""
 

@@ -5,7 +5,9 @@ Parameters (config/recorder.yaml): `bag_dir` and `bag_name` (default: recorder s
 sensor_msgs/msg/Image), `best_effort_topics`, `qos_depth`, `flush_period` [s] and `flush_topics`
 (topics flushed to disk right after each message, e.g. the trial records). The bag is closed cleanly on
 SIGINT/SIGTERM; after SIGKILL, at most `flush_period` seconds of messages are lost, none of
-`flush_topics`, and `cassl bag recover` completes the bag.
+`flush_topics`, and `cassl bag recover` completes the bag. When the bag cannot be written (a full disk, an
+I/O error), the recorder says so in one line (the bag, the trial records safely in it, that the same
+command resumes) and exits with EXIT_DISK_FULL (4), which stops the graph.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from cassl.bag.writer import ThreadedBagWriter
-from cassl.errors import ConfigError
+from cassl.errors import EXIT_DISK_FULL, ConfigError, NodeFinished
 
 
 def message_class(msgtype: str) -> type:
@@ -78,16 +80,40 @@ class RecorderNode(Node):
         for topic in topics:
             self.create_subscription(classes[topic], topic, lambda data, t=topic: self.record(t, data), qos[topic],
                                      raw=True)
-        self.flush_timer = self.create_timer(flush_period, self.writer.flush)
+        self.failed = False
+        self.flush_timer = self.create_timer(flush_period, lambda: self._guarded(self.writer.flush))
 
     def record(self, topic: str, data: bytes) -> None:
         """Queue one serialized message, stamped with its receive time (system clock, like ros2 bag)."""
-        self.writer.write(topic, time.time_ns(), data, flush=topic in self.flush_topics)
+        self._guarded(lambda: self.writer.write(topic, time.time_ns(), data, flush=topic in self.flush_topics))
+
+    def _guarded(self, call) -> None:
+        """Make a writer call; a write error ends the node with one line and EXIT_DISK_FULL."""
+        if self.failed:
+            raise NodeFinished(EXIT_DISK_FULL)
+        try:
+            call()
+        except RuntimeError as exc:
+            self.failed = True
+            cause = exc.__cause__
+            reason = getattr(cause, "strerror", None) or str(cause or exc)
+            trials = self.writer.counts.get("/cassl/trials", 0)
+            self.get_logger().error(
+                f"cannot write {self.writer.path}: {reason}; {trials} trial records are safely in it; "
+                "free space and run the same command again to resume")
+            raise NodeFinished(EXIT_DISK_FULL) from None
 
     def destroy_node(self) -> None:
         """Close the bag (summary and metadata.yaml), then the node."""
-        self.writer.close()
-        self.get_logger().info(f"closed {self.writer.path}: " + ", ".join(f"{t} {n}" for t, n in self.writer.counts.items()))
+        try:
+            self.writer.close()
+        except RuntimeError:
+            if not self.failed:
+                raise
+            self.get_logger().warning(f"{self.writer.path} left unclosed: `cassl bag recover` salvages it")
+        else:
+            self.get_logger().info(f"closed {self.writer.path}: " +
+                                   ", ".join(f"{t} {n}" for t, n in self.writer.counts.items()))
         super().destroy_node()
 
 

@@ -12,6 +12,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from cassl.launch.launcher import RESPAWN_LIMIT
+
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 
 
@@ -98,9 +100,44 @@ def test_crashed_required_node_stops_the_graph_and_is_named(tmp_path, ros_env):
     launch = started_graph(tmp_path, ros_env)
     pids = launch.pids()
     os.kill(pids["head_camera"], signal.SIGKILL)
-    assert launch.process.wait(60) == 1
+    assert launch.process.wait(60) == 3  # CRASHED: killed by a signal
     assert "required node 'head_camera' exited with code -9" in launch.output()
     assert_all_gone(pids.values())
+
+
+def test_a_crashed_respawn_node_is_started_again_and_logged_until_its_limit(tmp_path, ros_env):
+    graph = write_graph(tmp_path, [
+        {"name": "head_camera", "node": "pattern_camera", "parameters": {"rate": 10.0}},
+        {"name": "other_camera", "node": "pattern_camera", "respawn": True, "respawn_delay": 0.2,
+         "parameters": {"rate": 10.0}, "namespace": "/other"},
+    ])
+    launch = Launch(graph, ros_env, tmp_path / "run")
+    launch.wait_for(r"\[launch\] started", 2)
+    first = launch.pids()
+    for crash in range(1, RESPAWN_LIMIT + 1):
+        os.kill(launch.pids()["other_camera"], signal.SIGKILL)
+        launch.wait_for(rf"other_camera exited with code -9 \(crashed\); restarting it in 0.2 s \(crash {crash} of")
+        launch.wait_for(r"started other_camera", crash + 1)
+    log = (tmp_path / "run" / "respawns.log").read_text().splitlines()
+    assert [line.split()[1:] for line in log] == [["other_camera", "-9"]] * RESPAWN_LIMIT
+    assert launch.pids()["head_camera"] == first["head_camera"] and launch.process.poll() is None
+    os.kill(launch.pids()["other_camera"], signal.SIGKILL)  # one crash too many: the graph stops
+    assert launch.process.wait(60) == 3
+    assert f"other_camera crashed {RESPAWN_LIMIT + 1} times in 10 min: not restarted again" in launch.output()
+    assert_all_gone([first["head_camera"], launch.pids()["other_camera"]])
+
+
+def test_a_respawn_node_that_exits_0_or_2_is_not_restarted(tmp_path, ros_env):
+    graph = write_graph(tmp_path, [
+        {"name": "head_camera", "node": "pattern_camera", "parameters": {"rate": 10.0}},
+        {"name": "short_camera", "node": "pattern_camera", "respawn": True, "required": False,
+         "parameters": {"rate": 50.0, "count": 5}, "namespace": "/other"},
+    ])
+    launch = Launch(graph, ros_env, tmp_path / "run")
+    launch.wait_for(r"short_camera exited with code 0 \(not required")
+    assert "restarting" not in launch.output() and not (tmp_path / "run" / "respawns.log").exists()
+    launch.process.send_signal(signal.SIGINT)
+    assert launch.process.wait(30) == 0
 
 
 def test_killed_launcher_leaves_no_child(tmp_path, ros_env):

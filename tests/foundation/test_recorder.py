@@ -139,3 +139,28 @@ def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_
     # what was flushed before the kill is recovered: here the whole stream (a recorder killed while it
     # writes loses what its writer thread had not flushed yet: at least flush_period, more when it lags)
     assert counts["/head_camera/rgb/image_raw"] == FRAMES
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 2 MB tmpfs under tmp_path (needs root, as this project's machines and CI run)."""
+    import subprocess
+
+    mount = tmp_path / "small"
+    mount.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mount)], capture_output=True).returncode:
+        pytest.skip("mounting a tmpfs needs root")
+    yield mount
+    subprocess.run(["umount", "-l", str(mount)], check=False)
+
+
+def test_a_full_disk_ends_the_recorder_with_one_line_and_exit_4(small_disk, start_node, ros_node, spin_until):
+    params = recorder_params(small_disk, "mcap", flush_period=0.2)
+    recorder, camera = record_stream(start_node, ros_node, spin_until, params)  # 90 frames of 1.5 MB
+    assert recorder.wait(30) == 4
+    camera.wait(30)
+    out = start_node.output(recorder)
+    errors = [line for line in out.splitlines() if "ERROR" in line or "Traceback" in line or "Error" in line]
+    assert len(errors) == 1, out
+    assert f"cannot write {small_disk / 'bags' / 'rec'}: No space left on device;" in errors[0]
+    assert "trial records are safely in it; free space and run the same command again to resume" in errors[0]

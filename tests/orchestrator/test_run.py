@@ -1,5 +1,6 @@
 """`cassl run --profile smoke` through the multi-process graph: killed mid-stage (SIGKILL to the launcher's
-process group), run again to the end, then its bags, indices, curriculum, checkpoints and evaluation.
+process group), run again to the end, then its bags, indices, curriculum, checkpoints and evaluation; and
+against it, two robots killed and resumed, and a study with every kind of node killed in turn.
 
 One run serves both tests: the smoke experiment takes minutes here, and an uninterrupted run would only
 repeat what the resumed one shows (every output is checked after the resume).
@@ -14,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -25,6 +27,8 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
+from cassl.experiment.study import Study, session_name  # noqa: E402
+from cassl.launch.faults import FaultInjector  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.orchestrator.node import object_splits  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
@@ -192,3 +196,56 @@ def _what_happened(m) -> tuple:
     return (m.object_id, box.x_offset, box.y_offset, box.width, box.height, m.detection.height_pc, m.patch_x,
             m.patch_y, c.theta, c.alpha, c.beta, c.height, c.mode, c.force, g.x, g.y, g.z, m.outcome,
             m.failure_detail if m.outcome == 2 else "")
+
+
+FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator",
+                 "sim_world_1")
+
+
+def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as_undisturbed(resumed_run, tmp_path):
+    """`cassl study --profile smoke --methods cassl --robots 2` while every kind of node is SIGKILLed in turn,
+    one every 14 trials: it finishes with exit 0, every planned trial of each session is in the bags exactly
+    once, each batch trial did what it did in the undisturbed one-robot run (so the indices and the curriculum
+    are the same), every model is evaluated on the same placements and the study's report is written."""
+    run_dir, _, _, code = resumed_run
+    assert code == 0
+    folder, log = tmp_path / "study", tmp_path / "study.log"
+    domain, lock = claim_domain_id()
+    env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
+    command = [sys.executable, "-m", "cassl.cli", "study", "--profile", "smoke", "--methods", "cassl", "--seeds", "0",
+               "--robots", "2", "--run-dir", str(folder), "--domain-id", str(domain)]
+    try:
+        with FaultInjector(log, FAULT_VICTIMS, every=14, kills=len(FAULT_VICTIMS)) as faults:
+            process = subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                                       start_new_session=True)
+            try:
+                code = process.wait(RUN_TIMEOUT)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                code = process.wait(30)
+    finally:
+        lock.close()
+    text = log.read_text()
+    assert code == 0, text[-4000:]
+    assert [k[0] for k in faults.killed] == list(FAULT_VICTIMS), faults.killed
+    assert text.count("launching the graph again to resume") == 2  # the recorder's and the orchestrator's kill
+    assert "restarted during it; running it again" in text
+    study = Study(load_profile("smoke"), ("cassl",), (0,), folder, None, {}, lambda *a: None, object_splits)
+    plan = study.plans[0]
+    records = _records(closed_bags(folder / "bags"))
+    keys = Counter((m.session, m.trial_id) for m in records)
+    assert max(keys.values()) == 1
+    assert Counter(s for s, _ in keys) == {session_name(0, u): plan.trials(u) for u in ("batch", "cassl")}
+    undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == SENSITIVITY}
+    batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == SENSITIVITY]
+    assert len(batch) == len(undisturbed)
+    differ = [m.trial_id for m in batch if _what_happened(m) != _what_happened(undisturbed[m.trial_id])]
+    assert not differ, (differ, faults.killed)
+    indices = json.loads((folder / "seed_0" / "indices.json").read_text())
+    assert indices["trials"] == json.loads((run_dir / "indices.json").read_text())["trials"]
+    assert (json.loads((folder / "seed_0" / "cassl" / "curriculum.json").read_text())["order"] ==
+            json.loads((run_dir / "curriculum.json").read_text())["order"])
+    results = json.loads((folder / "seed_0" / "results.json").read_text())
+    final = results["methods"]["cassl"]["models"]["M6"]["sets"]
+    assert {s: v["index"] for s, v in final.items()} == {s: v["index"] for s, v in results["M0"]["sets"].items()}
+    assert "Table III analogue" in (folder / "report" / "report.md").read_text()

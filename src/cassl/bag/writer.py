@@ -142,5 +142,7 @@ class ThreadedBagWriter:
                         writer.flush()
         except BaseException as exc:  # disk full, I/O error: keep what is written, report on the next call
             self._error = exc
-        finally:
+        try:
             writer.close()
+        except BaseException as exc:  # the same disk: reported on the next call, not as a thread's traceback
+            self._error = self._error or exc

@@ -4,25 +4,29 @@ Launches config/graphs/cassl.yaml with the profile and run folder set on the orc
 gets bags/ (every trial record), indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json,
 logs/ and the nodes' params/. Running the same command again after a kill resumes: the plan is fixed by
 the profile, the trials already done are read back from the bags and finished checkpoints are reused.
-When it finishes, it writes RUN_DIR/report/ (`cassl report`: tables and plots). Exit code: the launcher's
-(0 when it finished).
+The sim, perception, planner and policy nodes are respawned when they crash (the graph file's `respawn`);
+when the recorder or the orchestrator is killed, the whole graph is launched again, which resumes the same
+way (at most RELAUNCH_LIMIT times in RESPAWN_WINDOW seconds). When it finishes, it writes RUN_DIR/report/
+(`cassl report`: tables and plots). Exit code: the launcher's (0 when it finished).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import time
 from pathlib import Path
 
 from cassl.commands.report import write_report
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
-from cassl.launch.launcher import Launcher
+from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher
 from cassl.launch.robots import robot_namespaces, with_robots
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 
 GRAPH = PROFILE_DIR.parent / "graphs" / "cassl.yaml"
+RELAUNCH_LIMIT = RESPAWN_LIMIT
 
 
 def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -> None:
@@ -48,9 +52,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
     """Launch the experiment graph for `profile` into `run_dir`, with the orchestrator's task (and more)."""
-    profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
     run_dir = run_dir.resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
+    lock = None
+    domain = args.domain_id
+    if domain is None:
+        domain, lock = claim_domain_id()
+    crashes: list[float] = []
+    try:
+        while True:
+            code = _launch(args, profile, run_dir, orchestrator, domain)
+            now = time.monotonic()
+            crashes = [t for t in crashes if now - t < RESPAWN_WINDOW] + [now]
+            if code != CRASHED or len(crashes) > RELAUNCH_LIMIT:
+                break
+            print(f"[{args.command}] a required node was killed: launching the graph again to resume "
+                  f"({len(crashes)} of at most {RELAUNCH_LIMIT} in {RESPAWN_WINDOW / 60:g} min)", flush=True)
+    finally:
+        if lock is not None:
+            lock.close()
+    if code == 0:
+        write_report(run_dir)
+    return code
+
+
+def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict, domain: int) -> int:
+    """One launch of the graph, recording into a new bag; the launcher's exit code."""
+    profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
     bag = unique_bag_path(run_dir / "bags", "run").name
     settings = {
         "recorder": {"bag_name": bag},
@@ -63,20 +91,9 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)
-    lock = None
-    domain = args.domain_id
-    if domain is None:
-        domain, lock = claim_domain_id()
     print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
           f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}", flush=True)
-    try:
-        code = Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
-    finally:
-        if lock is not None:
-            lock.close()
-    if code == 0:
-        write_report(run_dir)
-    return code
+    return Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
 
 
 def run(args: argparse.Namespace) -> int:

@@ -9,6 +9,9 @@
         namespace: /robot          # optional
         remap: {image: /head_camera/rgb/image_raw}
         required: true             # default true: when it exits, the whole graph stops
+        respawn: true              # default false: a crash (killed, or an exit code other than 0 and 2)
+                                   # restarts the node instead, at most RESPAWN_LIMIT times in RESPAWN_WINDOW s
+        respawn_delay: 2.0         # s before the restart (default 2)
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from cassl.errors import ConfigError
 from cassl.node_registry import node_target
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-NODE_KEYS = {"name", "node", "params", "parameters", "namespace", "remap", "required"}
+NODE_KEYS = {"name", "node", "params", "parameters", "namespace", "remap", "required", "respawn", "respawn_delay"}
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class NodeSpec:
     namespace: str = ""
     remap: dict[str, str] = field(default_factory=dict)
     required: bool = True
+    respawn: bool = False
+    respawn_delay: float = 2.0
 
     def ros_args(self, run_dir: Path) -> list[str]:
         """The `--ros-args ...` list that gives this node its name, namespace, parameters and remaps.
@@ -119,4 +124,8 @@ def _node_spec(path: Path, index: int, entry) -> NodeSpec:
             or not isinstance(required, bool):
         raise ConfigError(f"{where} ({name}): 'parameters' and 'remap' must be mappings, 'namespace' a string,"
                           " 'required' true or false")
-    return NodeSpec(name, node, files, parameters, namespace, {str(k): str(v) for k, v in remap.items()}, required)
+    respawn, delay = entry.get("respawn", False), entry.get("respawn_delay", 2.0)
+    if not isinstance(respawn, bool) or isinstance(delay, bool) or not isinstance(delay, (int, float)) or delay < 0:
+        raise ConfigError(f"{where} ({name}): 'respawn' must be true or false, 'respawn_delay' seconds >= 0")
+    return NodeSpec(name, node, files, parameters, namespace, {str(k): str(v) for k, v in remap.items()}, required,
+                    respawn, float(delay))

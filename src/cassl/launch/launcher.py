@@ -4,10 +4,15 @@ Children run in the run folder, so relative output paths in node parameters (e.g
 bag_dir) land there.
 
 Nodes start in file order and stop in reverse order (SIGINT, then SIGTERM, then SIGKILL after
-timeouts), when the launcher gets SIGINT/SIGTERM or when a required node exits. Every child asks the
+timeouts), when the launcher gets SIGINT/SIGTERM or when a required node exits. A node with `respawn`
+that crashes (killed by a signal, or an exit code other than 0 and 2) is started again after its
+respawn_delay instead, at most RESPAWN_LIMIT times in RESPAWN_WINDOW seconds; then its crash stops the
+graph as any other. Each crash of a respawned node is a line of RUN_DIR/respawns.log (time, node, exit
+code), written at once: the orchestrator re-runs a trial during which the log grew. Every child asks the
 kernel for SIGKILL should the launcher itself die (PR_SET_PDEATHSIG), so no child outlives it.
 Exit code: 0 after a requested stop or a required node finishing with 0; the node's code (2 for bad
-configuration, else 1) when a required node fails.
+configuration, 4 when it could not write to disk, else 1) when a required node fails; CRASHED (3) when
+it was killed by a signal.
 """
 
 from __future__ import annotations
@@ -18,12 +23,17 @@ import signal
 import subprocess
 import sys
 import threading
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from cassl.errors import EXIT_DISK_FULL
 from cassl.launch.graph import Graph, NodeSpec
 
 PR_SET_PDEATHSIG = 1
+RESPAWN_LIMIT, RESPAWN_WINDOW = 5, 600.0
+RESPAWNS = "respawns.log"
+CRASHED = 3  # exit code: a required node was killed by a signal (the graph can be run again to resume)
 
 
 def _die_with_parent() -> None:
@@ -36,6 +46,8 @@ class Child:
     process: subprocess.Popen
     reader: threading.Thread
     reported: bool = False
+    restart_at: float | None = None  # monotonic time of a scheduled respawn
+    crashes: list[float] = field(default_factory=list)  # monotonic times of its crashes
 
 
 class Launcher:
@@ -73,9 +85,9 @@ class Launcher:
                 signal.signal(sig, handler)
 
     def stop(self) -> None:
-        """Stop the running children in reverse start order."""
+        """Stop the running children in reverse start order (a scheduled respawn is dropped)."""
         for child in reversed(self.children):
-            if child.process.poll() is None:
+            if child.restart_at is None and child.process.poll() is None:
                 self._stop_one(child)
         for child in self.children:
             child.reader.join(timeout=2.0)
@@ -93,21 +105,46 @@ class Launcher:
 
     def _check_children(self) -> int | None:
         """None while the graph should go on, else the launcher's exit code."""
-        for child in self.children:
+        for i, child in enumerate(self.children):
+            if child.restart_at is not None:
+                if time.monotonic() >= child.restart_at:
+                    self.children[i] = self._start(child.spec)
+                    self.children[i].crashes = child.crashes
+                continue
             code = child.process.poll()
             if code is None or child.reported:
                 continue
             child.reported = True
+            if self._respawn(child, code):
+                continue
             if not child.spec.required:
                 self._say(f"{child.spec.name} exited with code {code} (not required; the graph goes on)")
                 continue
             if code == 0:
                 self._say(f"required node {child.spec.name} finished; stopping the graph")
                 return 0
-            reason = "bad configuration" if code == 2 else "crashed" if code < 0 or code == 1 else "failed"
+            reason = {2: "bad configuration", 1: "crashed", EXIT_DISK_FULL: "could not write to disk"}.get(
+                code, "crashed" if code < 0 else "failed")
             self._say(f"error: required node '{child.spec.name}' exited with code {code} ({reason})", error=True)
-            return 2 if code == 2 else 1
+            return code if code in (2, EXIT_DISK_FULL) else CRASHED if code < 0 else 1
         return None
+
+    def _respawn(self, child: Child, code: int) -> bool:
+        """Schedule a crashed respawn node's restart (and log the crash); False when it may not respawn."""
+        if not child.spec.respawn or code in (0, 2):
+            return False
+        now = time.monotonic()
+        child.crashes = [t for t in child.crashes if now - t < RESPAWN_WINDOW] + [now]
+        if len(child.crashes) > RESPAWN_LIMIT:
+            self._say(f"{child.spec.name} crashed {len(child.crashes)} times in {RESPAWN_WINDOW / 60:g} min: "
+                      "not restarted again", error=True)
+            return False
+        with (self.run_dir / RESPAWNS).open("a") as log:
+            log.write(f"{time.time():.3f} {child.spec.name} {code}\n")
+        child.restart_at = now + child.spec.respawn_delay
+        self._say(f"{child.spec.name} exited with code {code} (crashed); restarting it in {child.spec.respawn_delay:g} s "
+                  f"(crash {len(child.crashes)} of at most {RESPAWN_LIMIT} in {RESPAWN_WINDOW / 60:g} min)")
+        return True
 
     def _stop_one(self, child: Child) -> None:
         for sig, timeout in ((signal.SIGINT, self.stop_timeout), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):

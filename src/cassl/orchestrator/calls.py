@@ -2,13 +2,15 @@
 
 Every call waits on its future with a timeout per try and is retried; a node that never answers raises
 NodeTimeout. (A response can be lost, e.g. the first call right after service_is_ready(): the try
-times out, the pending request is dropped and the call is sent again.)
+times out, the pending request is dropped and the call is sent again.) A Caller's `interrupted` check
+(a node of the graph was respawned) ends a wait at once with Interrupted.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from rclpy.action import ActionClient
@@ -49,20 +51,35 @@ class NodeTimeout(Exception):
     """A node did not answer in time on any try."""
 
 
+class Interrupted(NodeTimeout):
+    """A wait was ended because a node of the graph was respawned meanwhile."""
+
+
 class Rejected(Exception):
     """An action server rejected a goal on every try."""
 
 
-def wait_future(future: Future, timeout: float) -> bool:
-    """Block until the future is done (True) or `timeout` seconds pass (False)."""
+def wait_future(future: Future, timeout: float, interrupted: Callable[[], bool] | None = None) -> bool:
+    """Block until the future is done (True) or `timeout` seconds pass (False); Interrupted when
+    `interrupted()` turns true meanwhile (checked every 0.25 s)."""
     done = threading.Event()
     future.add_done_callback(lambda _: done.set())
-    return done.wait(timeout)
+    if interrupted is None:
+        return done.wait(timeout)
+    deadline = time.monotonic() + timeout
+    while not done.wait(max(0.0, min(0.25, deadline - time.monotonic()))):
+        if interrupted():
+            raise Interrupted("a node was respawned during the call")
+        if time.monotonic() >= deadline:
+            return False
+    return True
 
 
-def _wait_until(ready, timeout: float) -> bool:
+def _wait_until(ready, timeout: float, interrupted: Callable[[], bool] | None = None) -> bool:
     deadline = time.monotonic() + timeout
     while not ready():
+        if interrupted is not None and interrupted():
+            raise Interrupted("a node was respawned while waiting for a server")
         if time.monotonic() > deadline:
             return False
         time.sleep(0.02)
@@ -75,15 +92,16 @@ class Caller:
 
     timeout: float
     retries: int
+    interrupted: Callable[[], bool] | None = None
 
     def service(self, client: Client, request, timeout: float | None = None):
         """The service's response; NodeTimeout after every try timed out."""
         timeout = timeout or self.timeout
         for _ in range(self.retries + 1):
-            if not _wait_until(client.service_is_ready, timeout):
+            if not _wait_until(client.service_is_ready, timeout, self.interrupted):
                 continue
             future = client.call_async(request)
-            if wait_future(future, timeout):
+            if wait_future(future, timeout, self.interrupted):
                 return future.result()
             client.remove_pending_request(future)
         raise NodeTimeout(f"{client.srv_name}: no answer within {timeout:g} s ({self.retries + 1} tries)")
@@ -94,10 +112,10 @@ class Caller:
         name = client._action_name
         rejected = False
         for _ in range(self.retries + 1):
-            if not _wait_until(client.server_is_ready, timeout):
+            if not _wait_until(client.server_is_ready, timeout, self.interrupted):
                 continue
             sent = client.send_goal_async(goal)
-            if not wait_future(sent, timeout):
+            if not wait_future(sent, timeout, self.interrupted):
                 continue
             handle = sent.result()
             if not handle.accepted:
@@ -105,7 +123,7 @@ class Caller:
                 time.sleep(0.1)
                 continue
             result = handle.get_result_async()
-            if wait_future(result, timeout):
+            if wait_future(result, timeout, self.interrupted):
                 return result.result().result
             handle.cancel_goal_async()
         if rejected:

@@ -35,6 +35,7 @@ from cassl.experiment.profile import Profile
 from cassl.image_conversion import from_image_msg
 from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionClient
+from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.sensors import Sensors
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
@@ -120,12 +121,16 @@ class GraphExecutor:
     records with `publish` (GraspTrial -> None); call from one worker thread."""
 
     def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
-                 replan_budget: float = 0.0, namespace: str = "") -> None:
+                 replan_budget: float = 0.0, namespace: str = "", respawns: RespawnLog | None = None,
+                 startup_timeout: float = 120.0) -> None:
         self.session, self.replan_budget, self.robot = session, replan_budget, namespace
+        self.respawns, self.startup_timeout = respawns, startup_timeout
+        self.seen = respawns.count() if respawns else 0  # respawn-log lines already dealt with
+        self.checkpoint: Path | None = None  # the policy's current model, loaded again after a respawn
         self.publish = publish
         self.log = node.get_logger()
         self.timeouts = timeouts.capped(profile.trial_timeout_s)
-        self.calls = Caller(profile.trial_timeout_s, profile.retries)
+        self.calls = Caller(profile.trial_timeout_s, profile.retries, lambda: bool(self._crashed()))
         self.ik = ArmIK(_TCP_CHAIN)
         self.sensors = Sensors()
         group = ReentrantCallbackGroup()
@@ -158,12 +163,65 @@ class GraphExecutor:
         self.session = session
 
     def use_model(self, checkpoint: Path) -> None:
-        response = self.calls.service(self.load, LoadPolicy.Request(checkpoint=str(Path(checkpoint).resolve())),
-                                      self.timeouts.policy)
+        self.checkpoint = Path(checkpoint)
+        request = LoadPolicy.Request(checkpoint=str(Path(checkpoint).resolve()))
+        while True:
+            try:
+                response = self.calls.service(self.load, request, self.timeouts.policy)
+                break
+            except NodeTimeout:
+                if not self._crashed():
+                    raise
+                self._wait_until_back()
         if not response.success:
             raise RuntimeError(f"policy_server could not load {checkpoint}: {response.message}")
 
+    def ready(self) -> dict[str, bool]:
+        """Whether each service, action and stream this robot's trials use is up, by name."""
+        ns, s = self.robot, self.sensors
+        return {"/policy/get_grasp": self.policy.service_is_ready(), "/policy/load": self.load.service_is_ready(),
+                f"{ns}/sim/scene": self.scene.service_is_ready(),
+                f"{ns}/perception/learn_background": self.learn.service_is_ready(),
+                f"{ns}/planner/plan": self.planner.service_is_ready(), f"{ns} arm action": self.arm.server_is_ready(),
+                f"{ns} gripper action": self.gripper.server_is_ready(), f"{ns}/joint_states": s.joints is not None,
+                f"{ns} camera_info": s.info is not None}
+
     def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
+        """Run and publish the trial; one during which a node was respawned is run again once the graph is back
+        (a trial depends on its plan entry alone, so the re-run is the trial the crash interrupted)."""
+        while True:
+            msg = self._attempt(trial, sampling)
+            crashed = self._crashed()
+            if not crashed:
+                self.publish(msg)
+                return record_from_message(msg)
+            self.log.warning(f"trial {trial.trial_id}{' on ' + self.robot if self.robot else ''}: "
+                             f"{', '.join(crashed)} restarted during it; running it again when the graph is back")
+            self._wait_until_back()
+            if self.checkpoint is not None:
+                self.use_model(self.checkpoint)
+
+    def _crashed(self) -> list[str]:
+        """The nodes respawned since the last recovery."""
+        return self.respawns.since(self.seen) if self.respawns else []
+
+    def _wait_until_back(self) -> None:
+        """After a respawn: wait for every server, forget the streams of before (a new sim's clock starts again),
+        learn the background again."""
+        self.seen = self.respawns.count()
+        deadline = time.monotonic() + self.startup_timeout
+        self.sensors.forget()
+        def missing() -> list[str]:  # a camera frame of the new sim too: perception drops the old ones on it
+            return [name for name, up in {**self.ready(), "a camera frame": bool(self.sensors.rgb)}.items() if not up]
+
+        while gone := missing():
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"the graph is not back {self.startup_timeout:g} s after a respawn: "
+                                   f"no {', '.join(gone)}")
+            time.sleep(0.2)
+        self.background_stale = True
+
+    def _attempt(self, trial: PlannedTrial, sampling: Sampling) -> GraspTrial:
         msg = GraspTrial(session=self.session, trial_id=trial.trial_id, phase=trial.phase, stage=trial.stage,
                          design_row=trial.design_row, seed=trial.seed, object_id=trial.object_id,
                          dimension=sampling.stage_dimension if sampling.mode == "cassl_stage" else "",
@@ -186,8 +244,7 @@ class GraphExecutor:
             msg.outcome, msg.failure_detail = GraspTrial.OUTCOME_ERROR, f"{type(e).__name__}: {e}"
         msg.total_time = time.perf_counter() - start
         msg.header.stamp = time_msg(self.sensors.clock)
-        self.publish(msg)
-        return record_from_message(msg)
+        return msg
 
     # ---- one trial ----------------------------------------------------------------------------------------
     def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:

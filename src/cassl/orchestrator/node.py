@@ -33,7 +33,9 @@ from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
 from cassl.orchestrator.bags import done_by_session, done_trials
 from cassl.orchestrator.executor import GraphExecutor, Timeouts
+from cassl.launch.launcher import RESPAWNS
 from cassl.orchestrator.progress import ProgressLines
+from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.robots import RobotPool
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.datasets import TRIALS_TOPIC
@@ -97,8 +99,9 @@ class OrchestratorNode(Node):
             with lock:
                 publisher.publish(msg)
 
-        self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, replan_budget, ns)
-                       for ns in robots]
+        respawns = RespawnLog(self.run_dir / RESPAWNS)
+        self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, replan_budget, ns,
+                                     respawns, self.startup_timeout) for ns in robots]
         self.code: int | None = None
         self.create_timer(0.2, self._check_finished)
         self.worker = threading.Thread(target=self._work, name="algorithm1", daemon=True)
@@ -112,18 +115,8 @@ class OrchestratorNode(Node):
             raise NodeFinished(self.code)
 
     def _wait_for_graph(self) -> None:
-        e = self.robots[0]
-        waits = {"/policy/get_grasp": e.policy.service_is_ready, "/policy/load": e.load.service_is_ready}
-        for e in self.robots:
-            ns = e.robot
-            waits.update({f"{ns}/sim/scene": e.scene.service_is_ready,
-                          f"{ns}/perception/learn_background": e.learn.service_is_ready,
-                          f"{ns}/planner/plan": e.planner.service_is_ready, f"{ns} arm action": e.arm.server_is_ready,
-                          f"{ns} gripper action": e.gripper.server_is_ready,
-                          f"{ns}/joint_states": lambda e=e: e.sensors.joints is not None,
-                          f"{ns} camera_info": lambda e=e: e.sensors.info is not None})
         deadline = time.monotonic() + self.startup_timeout
-        while missing := [name for name, ready in waits.items() if not ready()]:
+        while missing := list(dict.fromkeys(name for e in self.robots for name, up in e.ready().items() if not up)):
             if time.monotonic() > deadline:
                 raise RuntimeError(f"the graph is not up after {self.startup_timeout:g} s: no {', '.join(missing)}")
             time.sleep(0.1)

@@ -33,6 +33,8 @@ class RobotPool:
 
     def use_model(self, checkpoint: Path) -> None:
         self.robots[0].use_model(checkpoint)  # the policy server is shared
+        for robot in self.robots[1:]:
+            robot.checkpoint = Path(checkpoint)  # each loads it again after a respawn
 
     def run_trials(self, trials: Sequence[PlannedTrial],
                    sampling: Callable[[PlannedTrial], Sampling]) -> Iterator[TrialRecord]:

@@ -33,6 +33,13 @@ class Sensors:
         self.joints: JointState | None = None
         self.detections: DetectedObjects | None = None
 
+    def forget(self) -> None:
+        """Drop the frames, clock, joint state and detections (a respawned sim's clock starts again)."""
+        with self._changed:
+            self.rgb.clear()
+            self.depth.clear()
+            self.clock, self.joints, self.detections = 0.0, None, None
+
     def _keep(self, frames: OrderedDict, msg: Image) -> None:
         with self._changed:
             stamp = stamp_of(msg)

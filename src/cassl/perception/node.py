@@ -134,7 +134,12 @@ class PerceptionNode(Node):
     # ---- processing ---------------------------------------------------------------------------------------
     def _frame(self, rgb: np.ndarray, depth: np.ndarray, rgb_msg: Image) -> None:
         with self.lock:
-            self.recent.append((_stamp_key(rgb_msg), rgb, depth))
+            stamp = _stamp_key(rgb_msg)
+            if self.recent and stamp < self.recent[-1][0]:  # the camera's clock went back: a restarted sim
+                self.recent.clear()
+                if self.learn_after > stamp:
+                    self.learn_after = (0, 0)
+            self.recent.append((stamp, rgb, depth))
             perception = self.perception
             if perception is None:
                 return
