@@ -1,0 +1,294 @@
+"""A trial's failures mapped to its outcome: GraphExecutor on a fake call layer (scripted answers of the
+scene, perception, policy, planner, arm and gripper; no other node runs). Each test breaks one answer and
+checks the recorded outcome: the planner's result codes, the arm's collision and tracking errors, a miss,
+a slip at the threshold, no detection, a node that never answers, an exception, the re-plan and the lift's
+shoulder fallback."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
+from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
+from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
+from geometry_msgs.msg import Pose  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+from cassl.experiment.plan import PlannedTrial  # noqa: E402
+from cassl.experiment.profile import load_profile  # noqa: E402
+from cassl.experiment.steps import Sampling  # noqa: E402
+from cassl.image_conversion import to_image_msg  # noqa: E402
+from cassl.orchestrator import executor as executor_module  # noqa: E402
+from cassl.orchestrator.calls import NodeTimeout  # noqa: E402
+from cassl.orchestrator.executor import GraphExecutor, Timeouts  # noqa: E402
+from cassl.orchestrator.respawns import RespawnLog  # noqa: E402
+from cassl.ros_time import time_msg  # noqa: E402
+from cassl_planner.chain import quaternion_matrix  # noqa: E402
+from cassl_planner.grasp import grasp_poses  # noqa: E402
+from cassl_sim import robot_description as rd  # noqa: E402
+from cassl_sim.trial import LIFT_HEIGHT  # noqa: E402
+
+TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)
+VALUES = np.array([0.0, 0.0, 0.0, 0.5, 1.0, 40.0])  # theta alpha beta height mode force
+OBJECT_Z = 0.75
+
+
+class FakeGraph:
+    """The answers of every node a trial talks to; `answer[name]` can be replaced to break one."""
+
+    def __init__(self, executor: GraphExecutor) -> None:
+        self.executor = executor
+        self.calls: list[str] = []
+        self.rise = LIFT_HEIGHT
+        self.q = np.array(rd.HOME)
+        self.clock = 10.0
+        self.stop = threading.Event()
+        self.joints = threading.Thread(target=self._joint_states, daemon=True)  # as the arm driver at 20 Hz
+        self.joints.start()
+        self.answer = {"scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
+                       "get_grasp": self.policy, "load": lambda r: LoadPolicy.Response(success=True),
+                       "plan": self.plan, "arm": self.arm, "gripper": self.gripper}
+
+    def _joint_states(self) -> None:
+        """Joint states at 20 Hz and a camera frame a second, as the drivers publish them."""
+        rgb = np.zeros((480, 640, 3), np.uint8)
+        while not self.stop.wait(0.05):
+            self.clock += 0.05
+            self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
+                                                       position=[float(v) for v in self.q]))
+            if round(self.clock * 20) % 20 == 0:
+                self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
+
+    # the call layer's interface
+    def service(self, client, request, timeout=None):
+        name = client.srv_name.rsplit("/", 1)[-1]
+        self.calls.append(name)
+        return self.answer[name](request)
+
+    def action(self, client, goal, timeout=None):
+        name = "arm" if "arm_controller" in client._action_name else "gripper"
+        self.calls.append(name)
+        return self.answer[name](goal)
+
+    # the nodes' answers when all goes well
+    def scene(self, request):
+        sensors = self.executor.sensors
+        if request.command == SceneCommand.Request.RESET:
+            self.q = np.array(rd.HOME)
+            return SceneCommand.Response(success=True, stamp=time_msg(self.clock))
+        if request.object_ids:  # the placement: its first frame and detections
+            now = self.clock
+            rgb = to_image_msg(np.zeros((480, 640, 3), np.uint8), "rgb8", "camera", time_msg(now))
+            depth = to_image_msg(np.ones((480, 640), np.float32), "32FC1", "camera", time_msg(now))
+            sensors.on_rgb(rgb)
+            sensors.on_depth(depth)
+            obj = DetectedObject(id=0, mask_area=900, height_pc=OBJECT_Z, table_height=0.70)
+            obj.bbox.x_offset, obj.bbox.y_offset, obj.bbox.width, obj.bbox.height = 300, 220, 40, 30
+            sensors.on_detections(DetectedObjects(header=_header(now), objects=[obj]))
+            return SceneCommand.Response(success=True, stamp=time_msg(now), poses=[_pose(OBJECT_Z)])
+        return SceneCommand.Response(success=True, stamp=time_msg(self.clock), poses=[_pose(OBJECT_Z + self.rise)])
+
+    def policy(self, request):
+        r = GetGraspPolicy.Response(success=True, patch_x=320, patch_y=235, sampling_rules=[2] * 6, model_id="m")
+        c = r.controls
+        c.theta, c.alpha, c.beta, c.height, c.mode, c.force = (float(v) for v in VALUES)
+        c.mode = int(VALUES[4])
+        return r
+
+    def plan(self, request):
+        p = request.goal_pose.pose.position
+        o = request.goal_pose.pose.orientation
+        solved = self.executor.ik.solve(np.array([p.x, p.y, p.z]), quaternion_matrix((o.x, o.y, o.z, o.w)),
+                                        np.random.default_rng(0))
+        q = solved.q
+        assert q is not None, "the scripted grasp must be reachable"
+        points = [JointTrajectoryPoint(positions=list(request.start.position)),
+                  JointTrajectoryPoint(positions=[float(v) for v in q])]
+        points[1].time_from_start.sec = 1
+        return PlanArm.Response(result=PlanArm.Request.RESULT_OK,
+                                trajectory=JointTrajectory(joint_names=list(rd.ARM_JOINTS), points=points))
+
+    def arm(self, goal):
+        self.q = np.array(goal.trajectory.points[-1].positions)
+        final = JointState(name=list(rd.ARM_JOINTS), position=list(goal.trajectory.points[-1].positions))
+        return ExecuteTrajectory.Result(error_code=ExecuteTrajectory.Goal.ERROR_NONE, final_state=final)
+
+    def gripper(self, goal):
+        closing = goal.command == GripperCommand.Goal.CLOSE
+        return GripperCommand.Result(contact=closing, held=closing)
+
+
+def _header(t: float):
+    from std_msgs.msg import Header
+    return Header(stamp=time_msg(t), frame_id="base_link")
+
+
+def _pose(z: float) -> Pose:
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = 0.63, 0.0, z
+    pose.orientation.w = 1.0
+    return pose
+
+
+@pytest.fixture
+def graph(ros_node, monkeypatch):
+    monkeypatch.setattr(executor_module, "grasp_poses_at_pixel",
+                        lambda *a: grasp_poses(0.63, 0.0, OBJECT_Z, 0.70, 0.5, 0.0, 0.0, 0.0))
+    published = []
+    executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5), published.append,
+                             replan_budget=5.0)  # config/orchestrator.yaml's
+    fake = FakeGraph(executor)
+    executor.calls = fake
+    fake.published = published
+    yield executor, fake
+    fake.stop.set()
+    fake.joints.join()
+
+
+def run(graph, sampling=Sampling("greedy")) -> GraspTrial:
+    executor, fake = graph
+    executor.run_trial(TRIAL, sampling)
+    (msg,) = fake.published
+    return msg
+
+
+def test_a_trial_that_goes_well_is_a_success(graph):
+    msg = run(graph)
+    assert (msg.success, msg.outcome) == (True, GraspTrial.OUTCOME_SUCCESS), msg.failure_detail
+    assert graph[1].calls[:4] == ["scene", "learn_background", "scene", "get_grasp"]
+
+
+@pytest.mark.parametrize("result, outcome", [
+    (PlanArm.Request.RESULT_UNREACHABLE, GraspTrial.OUTCOME_UNREACHABLE),
+    (PlanArm.Request.RESULT_GOAL_IN_COLLISION, GraspTrial.OUTCOME_COLLISION),
+    (PlanArm.Request.RESULT_NO_PLAN, GraspTrial.OUTCOME_PLAN_FAILED),
+    (PlanArm.Request.RESULT_INVALID_REQUEST, GraspTrial.OUTCOME_ERROR),
+])
+def test_the_planner_result_codes_map_to_outcomes(graph, result, outcome):
+    graph[1].answer["plan"] = lambda r: PlanArm.Response(result=result, message="scripted")
+    msg = run(graph)
+    assert (msg.success, msg.outcome) == (False, outcome)
+    assert graph[1].calls.count("plan") == (2 if result == PlanArm.Request.RESULT_NO_PLAN else 1)  # the re-plan
+
+
+def test_a_plan_out_of_time_is_asked_again_with_the_replan_budget(graph):
+    fake = graph[1]
+    budgets = []
+    good = fake.plan
+
+    def plan(request):
+        budgets.append(request.time_budget)
+        return PlanArm.Response(result=PlanArm.Request.RESULT_NO_PLAN) if len(budgets) == 1 else good(request)
+
+    fake.answer["plan"] = plan
+    assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS and budgets == [0.0, 5.0]
+
+
+@pytest.mark.parametrize("code, which, outcome", [
+    (ExecuteTrajectory.Goal.ERROR_COLLISION, 0, GraspTrial.OUTCOME_COLLISION),  # to the pre-grasp
+    (ExecuteTrajectory.Goal.ERROR_COLLISION, 1, GraspTrial.OUTCOME_COLLISION),  # on approach
+    (ExecuteTrajectory.Goal.ERROR_TRACKING, 0, GraspTrial.OUTCOME_ERROR),  # a transit may not end blocked
+    (ExecuteTrajectory.Goal.ERROR_TRACKING, 1, GraspTrial.OUTCOME_SUCCESS),  # the approach may (on contact)
+    (ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, 1, GraspTrial.OUTCOME_ERROR),
+])
+def test_arm_errors_map_to_outcomes(graph, code, which, outcome):
+    fake = graph[1]
+    good, moves = fake.arm, []
+
+    def arm(goal):
+        moves.append(goal)
+        result = good(goal)
+        if len(moves) == which + 1:
+            result.error_code, result.message = code, "scripted"
+        return result
+
+    fake.answer["arm"] = arm
+    assert run(graph).outcome == outcome
+
+
+def test_closing_on_nothing_is_a_miss(graph):
+    graph[1].answer["gripper"] = lambda goal: GripperCommand.Result(contact=False, held=False)
+    assert run(graph).outcome == GraspTrial.OUTCOME_MISSED
+
+
+@pytest.mark.parametrize("rise, outcome", [(LIFT_HEIGHT / 2 - 0.001, GraspTrial.OUTCOME_SLIPPED),
+                                           (LIFT_HEIGHT / 2 + 0.001, GraspTrial.OUTCOME_SUCCESS)])
+def test_the_slip_threshold_is_half_the_lift(graph, rise, outcome):
+    graph[1].rise = rise
+    assert run(graph).outcome == outcome
+
+
+def test_no_detection_after_the_placement(graph):
+    fake = graph[1]
+    good = fake.scene
+
+    def scene(request):
+        response = good(request)
+        if request.object_ids:
+            graph[0].sensors.detections = None  # perception saw nothing
+        return response
+
+    fake.answer["scene"] = scene
+    msg = run(graph)
+    assert msg.outcome == GraspTrial.OUTCOME_NO_DETECTION and "no object detected" in msg.failure_detail
+
+
+def test_a_node_that_never_answers_is_a_timeout_and_an_exception_an_error(graph):
+    fake = graph[1]
+
+    def silent(request):
+        raise NodeTimeout("/planner/plan: no answer within 10 s (3 tries)")
+
+    fake.answer["plan"] = silent
+    msg = run(graph)
+    assert msg.outcome == GraspTrial.OUTCOME_TIMEOUT and "no answer" in msg.failure_detail
+    fake.published.clear()
+    fake.answer["get_grasp"] = lambda r: 1 / 0
+    msg = run(graph)
+    assert msg.outcome == GraspTrial.OUTCOME_ERROR and msg.failure_detail.startswith("ZeroDivisionError")
+
+
+def test_the_lift_falls_back_to_the_shoulder_when_no_straight_line_exists(graph, monkeypatch):
+    executor, fake = graph
+    lifts = []
+    good = fake.arm
+
+    def arm(goal):
+        lifts.append(goal.trajectory)
+        return good(goal)
+
+    fake.answer["arm"] = arm
+    monkeypatch.setattr(executor, "_tcp_line", lambda *a: None)
+    assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS
+    lift = lifts[-1]
+    start, top = np.array(lift.points[0].positions), np.array(lift.points[-1].positions)
+    assert top[1] - start[1] == pytest.approx(-executor_module.SHOULDER_LIFT)
+    assert np.allclose(np.delete(top, 1), np.delete(start, 1))
+
+
+def test_a_trial_during_which_a_node_was_respawned_is_run_again_and_recorded_once(graph, tmp_path, monkeypatch):
+    executor, fake = graph
+    log = tmp_path / "respawns.log"
+    executor.respawns, executor.seen = RespawnLog(log), 0
+    executor.checkpoint = tmp_path / "m.pt"
+    monkeypatch.setattr(executor, "ready", lambda: {"every server": True})
+    good, plans = fake.plan, []
+
+    def plan(request):  # the planner is killed (and respawned) during the first try
+        plans.append(request)
+        if len(plans) == 1:
+            log.write_text("1.0 planner 9\n")
+            raise NodeTimeout("/planner/plan: no answer")
+        return good(request)
+
+    fake.answer["plan"] = plan
+    msg = run(graph)  # one record only
+    assert msg.outcome == GraspTrial.OUTCOME_SUCCESS and len(plans) == 2
+    assert fake.calls.count("load") == 1  # the model loaded again after the respawn
+    assert fake.calls.count("learn_background") == 2  # and the background learned again
