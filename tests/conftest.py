@@ -106,7 +106,27 @@ def _spin_until(node, condition, timeout: float = 10.0) -> bool:
     return condition()
 
 
+def call_until_answered(node, client, request, timeout: float = 20.0, tries: int = 3):
+    """An idempotent service call, sent again when a try gets no answer (the first response after
+    wait_for_service can be lost while discovery completes); AssertionError after `tries` tries."""
+    for _ in range(tries):
+        future = client.call_async(request)
+        if _spin_until(node, future.done, timeout / tries):
+            return future.result()
+        client.remove_pending_request(future)
+    raise AssertionError(f"{client.srv_name}: no answer in {tries} tries of {timeout / tries:g} s")
+
+
+class SpinUntil:
+    """spin_until(node, condition, timeout=10.0) -> bool: spin until condition() holds;
+    spin_until.call(node, client, request, timeout=20.0): an idempotent call, sent again when unanswered."""
+
+    def __call__(self, node, condition, timeout: float = 10.0) -> bool:
+        return _spin_until(node, condition, timeout)
+
+    call = staticmethod(call_until_answered)
+
+
 @pytest.fixture
 def spin_until():
-    """spin_until(node, condition, timeout=10.0) -> bool: spin until condition() holds."""
-    return _spin_until
+    return SpinUntil()

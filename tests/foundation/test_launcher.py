@@ -36,8 +36,17 @@ class Launch:
         )
         self.lines: list[str] = []
         self.errors: list[str] = []
-        for stream, sink in ((self.process.stdout, self.lines), (self.process.stderr, self.errors)):
-            threading.Thread(target=lambda s=stream, k=sink: k.extend(iter(s.readline, "")), daemon=True).start()
+        self.readers = [threading.Thread(target=lambda s=stream, k=sink: k.extend(iter(s.readline, "")), daemon=True)
+                        for stream, sink in ((self.process.stdout, self.lines), (self.process.stderr, self.errors))]
+        for reader in self.readers:
+            reader.start()
+
+    def wait(self, timeout: float) -> int:
+        """The launcher's exit code, once every line it printed has been read."""
+        code = self.process.wait(timeout)
+        for reader in self.readers:
+            reader.join(10)
+        return code
 
     def wait_for(self, pattern: str, count: int = 1, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
@@ -88,7 +97,7 @@ def test_signal_stops_every_node_in_reverse_order_and_exits_0(sig, tmp_path, ros
     pids = launch.pids()
     assert set(pids) == {"recorder", "head_camera", "policy_echo"} and all(alive(p) for p in pids.values())
     launch.process.send_signal(sig)
-    assert launch.process.wait(60) == 0, launch.output()
+    assert launch.wait(60) == 0, launch.output()
     stops = [m.group(1) for m in (re.search(r"\[launch\] stopped (\w+) \(exit code 0\)", l) for l in launch.lines) if m]
     assert stops == ["policy_echo", "head_camera", "recorder"], launch.output()
     assert_all_gone(pids.values())
@@ -100,7 +109,7 @@ def test_crashed_required_node_stops_the_graph_and_is_named(tmp_path, ros_env):
     launch = started_graph(tmp_path, ros_env)
     pids = launch.pids()
     os.kill(pids["head_camera"], signal.SIGKILL)
-    assert launch.process.wait(60) == 3  # CRASHED: killed by a signal
+    assert launch.wait(60) == 3  # CRASHED: killed by a signal
     assert "required node 'head_camera' exited with code -9" in launch.output()
     assert_all_gone(pids.values())
 
@@ -122,7 +131,7 @@ def test_a_crashed_respawn_node_is_started_again_and_logged_until_its_limit(tmp_
     assert [line.split()[1:] for line in log] == [["other_camera", "-9"]] * RESPAWN_LIMIT
     assert launch.pids()["head_camera"] == first["head_camera"] and launch.process.poll() is None
     os.kill(launch.pids()["other_camera"], signal.SIGKILL)  # one crash too many: the graph stops
-    assert launch.process.wait(60) == 3
+    assert launch.wait(60) == 3
     assert f"other_camera crashed {RESPAWN_LIMIT + 1} times in 10 min: not restarted again" in launch.output()
     assert_all_gone([first["head_camera"], launch.pids()["other_camera"]])
 
@@ -137,14 +146,14 @@ def test_a_respawn_node_that_exits_0_or_2_is_not_restarted(tmp_path, ros_env):
     launch.wait_for(r"short_camera exited with code 0 \(not required")
     assert "restarting" not in launch.output() and not (tmp_path / "run" / "respawns.log").exists()
     launch.process.send_signal(signal.SIGINT)
-    assert launch.process.wait(30) == 0
+    assert launch.wait(30) == 0
 
 
 def test_killed_launcher_leaves_no_child(tmp_path, ros_env):
     launch = started_graph(tmp_path, ros_env)
     pids = launch.pids()
     launch.process.kill()
-    launch.process.wait(10)
+    launch.wait(10)
     assert_all_gone(pids.values())
 
 
@@ -158,7 +167,7 @@ def test_optional_node_exit_does_not_stop_the_graph(tmp_path, ros_env):
     launch.wait_for(r"short_camera exited with code 0 \(not required")
     assert launch.process.poll() is None
     launch.process.send_signal(signal.SIGINT)
-    assert launch.process.wait(30) == 0
+    assert launch.wait(30) == 0
 
 
 def test_single_process_mode_runs_and_stops_cleanly(tmp_path, ros_env, ros_node, spin_until):
@@ -169,7 +178,7 @@ def test_single_process_mode_runs_and_stops_cleanly(tmp_path, ros_env, ros_node,
     launch = Launch(demo_graph(tmp_path), ros_env, tmp_path / "run", "--single-process")
     assert spin_until(ros_node, lambda: len(frames) >= 3, 30), launch.output()
     launch.process.send_signal(signal.SIGINT)
-    assert launch.process.wait(30) == 0, launch.output()
+    assert launch.wait(30) == 0, launch.output()
     (bag,) = (tmp_path / "run" / "bags").iterdir()
     assert (bag / "metadata.yaml").exists()
 
@@ -187,7 +196,9 @@ class HeldStart:
             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
         )
         self.lines: list[str] = []
-        threading.Thread(target=lambda: self.lines.extend(iter(self.process.stdout.readline, "")), daemon=True).start()
+        self.reader = threading.Thread(target=lambda: self.lines.extend(iter(self.process.stdout.readline, "")),
+                                       daemon=True)
+        self.reader.start()
         deadline = time.monotonic() + 30
         while "held\n" not in self.lines:
             assert time.monotonic() < deadline and self.process.poll() is None, "".join(self.lines)
@@ -196,7 +207,12 @@ class HeldStart:
 
     def release(self) -> int:
         self.go.touch()
-        return self.process.wait(30)
+        return self.wait(30)
+
+    def wait(self, timeout: float) -> int:
+        code = self.process.wait(timeout)
+        self.reader.join(10)  # every line read
+        return code
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
@@ -214,7 +230,7 @@ def test_second_signal_while_a_node_starts_exits_1_naming_it(tmp_path, ros_env):
     held = HeldStart(tmp_path, ros_env)
     held.process.send_signal(signal.SIGINT)
     held.process.send_signal(signal.SIGTERM)  # as the launcher does when SIGINT did not stop a node in time
-    assert held.process.wait(30) == 1, "".join(held.lines)
+    assert held.wait(30) == 1, "".join(held.lines)
     assert "error: recorder: interrupted while starting, what it had opened is not closed\n" in held.lines
 
 
@@ -239,7 +255,7 @@ def test_unknown_topic_type_is_a_clear_error_with_exit_2(tmp_path, ros_env):
     graph = write_graph(tmp_path, [{"name": "recorder", "node": "recorder", "parameters": {
         "topics": ["/a"], "types": ["foo_msgs/msg/Nope"], "bag_dir": str(tmp_path / "bags")}}])
     launch = Launch(graph, ros_env, tmp_path / "run")
-    assert launch.process.wait(30) == 2
+    assert launch.wait(30) == 2
     assert "error: recorder: unknown message type 'foo_msgs/msg/Nope'" in launch.output()
     assert "required node 'recorder' exited with code 2 (bad configuration)" in launch.output()
     assert "Traceback" not in launch.output()

@@ -51,11 +51,10 @@ def record_stream(start_node, ros_node, spin_until, params: dict, camera_subscri
 def test_recorder_loses_nothing_and_plain_rosbags_reads_it(storage, tmp_path, start_node, ros_node, spin_until):
     recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage))
     assert camera.wait(30) == 0
-    time.sleep(1.0)
+    bag = tmp_path / "bags" / "rec"
+    assert _settled(bag, quiet=2.5, timeout=60)  # everything received and flushed (flush_period 1 s)
     os.killpg(recorder.pid, signal.SIGINT)
     assert recorder.wait(15) == 0
-
-    bag = tmp_path / "bags" / "rec"
     assert (bag / "metadata.yaml").exists()
     with AnyReader([bag]) as reader:  # no project code: the message definitions come from the bag
         counts = {c.topic: c.msgcount for c in reader.connections}
@@ -89,6 +88,7 @@ def test_mcap_bag_reads_with_the_independent_mcap_reader(tmp_path, start_node, r
 
     recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, "mcap"))
     assert camera.wait(30) == 0
+    assert _settled(tmp_path / "bags" / "rec", quiet=2.5, timeout=60)  # every message received first
     os.killpg(recorder.pid, signal.SIGINT)
     assert recorder.wait(15) == 0
     (mcap_file,) = (tmp_path / "bags" / "rec").glob("*.mcap")

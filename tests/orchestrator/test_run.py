@@ -120,7 +120,8 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
     profile = load_profile("smoke")
     plan = experiment_plan(profile, object_splits)
     stage2 = [t.trial_id for t in plan if t.phase == CURRICULUM and t.stage == 2]
-    assert stage2[0] < done <= stage2[-1]  # it was killed inside stage 2
+    # killed inside stage 2 (its first trial was done, though its record may not have reached the disk)
+    assert stage2[0] <= done <= stage2[-1]
     ids = _trial_ids(closed_bags(run_dir / "bags"))
     assert len(ids) == len(plan) and len(set(ids)) == len(ids)
     assert "training M1" not in second  # stage 1's model was reused, not trained again

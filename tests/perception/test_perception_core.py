@@ -40,7 +40,7 @@ def test_table_plane_is_found(perception):
 
 
 def test_bbox_and_height_match_ground_truth_over_seeded_scenes(world, perception):
-    ious, height_errors, centroid_errors = [], [], []
+    ious, height_errors = [], []
     for seed in range(SCENES):
         frame, (truth,) = _scene(world, seed)
         detections = perception.process(frame.rgb, frame.depth)

@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -37,9 +38,7 @@ def _ready(node, spin_until, client):
 
 
 def _call(node, spin_until, client, request, timeout=20.0):
-    future = client.call_async(request)
-    assert spin_until(node, future.done, timeout), "no answer"
-    return future.result()
+    return spin_until.call(node, client, request, timeout)  # the calls here are idempotent
 
 
 def _detection(i: int, lo, hi) -> DetectedObject:
@@ -147,17 +146,17 @@ def test_planner_and_perception_stop_cleanly_under_the_launcher(tmp_path, ros_en
     launch = subprocess.Popen([sys.executable, "-m", "cassl.cli", "launch", str(graph), "--run-dir",
                                str(tmp_path / "run")], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                               text=True)
-    lines = []
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(launch.stdout.readline, "")), daemon=True)
+    reader.start()  # the deadline holds even when the launcher prints nothing
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        line = launch.stdout.readline()
-        lines.append(line)
-        if "planner up" in line or not line:
-            break
-    assert any("planner up" in line for line in lines), "".join(lines)
+    while time.monotonic() < deadline and launch.poll() is None and not any("planner up" in l for l in list(lines)):
+        time.sleep(0.1)
+    assert any("planner up" in line for line in list(lines)), "".join(lines)
     launch.send_signal(signal.SIGINT)
-    out, _ = launch.communicate(timeout=30)
-    text = "".join(lines) + out
+    launch.wait(30)
+    reader.join(10)  # every line read before looking at them
+    text = "".join(lines)
     assert launch.returncode == 0, text
     assert "stopped planner (exit code 0)" in text and "stopped perception (exit code 0)" in text, text
     assert not any(a in text for a in ABORTS), text

@@ -15,9 +15,7 @@ PARAMS = Path(__file__).resolve().parents[2] / "config" / "policy_server.yaml"
 
 
 def call(node, spin_until, client, request, timeout=20.0):
-    future = client.call_async(request)
-    assert spin_until(node, future.done, timeout), "no answer"
-    return future.result()
+    return spin_until.call(node, client, request, timeout)  # the calls here are idempotent
 
 
 def clients(node, spin_until, server):
