@@ -246,6 +246,13 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     assert indices["trials"] == json.loads((run_dir / "indices.json").read_text())["trials"]
     assert (json.loads((folder / "seed_0" / "cassl" / "curriculum.json").read_text())["order"] ==
             json.loads((run_dir / "curriculum.json").read_text())["order"])
+    out = tmp_path / "offline.json"  # `cassl analyze` on the study's bags gives the replicate's indices
+    analyzed = subprocess.run([sys.executable, "-m", "cassl.cli", "analyze", *map(str, closed_bags(folder / "bags")),
+                               "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert analyzed.returncode == 0, analyzed.stderr
+    assert "session seed_0/batch" in analyzed.stdout
+    offline = json.loads(out.read_text())
+    assert {k: offline[k] for k in indices["trials"]} == indices["trials"]
     results = json.loads((folder / "seed_0" / "results.json").read_text())
     final = results["methods"]["cassl"]["models"]["M6"]["sets"]
     assert {s: v["index"] for s, v in final.items()} == {s: v["index"] for s, v in results["M0"]["sets"].items()}

@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -71,9 +72,13 @@ class RunSettings:
     profile: Profile
 
 
-def run_settings(bags: list[Path]) -> RunSettings | None:
-    """The run whose folder holds all the bags (RUN/bags/NAME, with RUN/params/orchestrator.yaml), else None."""
+def run_settings(bags: list[Path], session: str | None = None) -> RunSettings | None:
+    """The run whose folder holds all the bags (RUN/bags/NAME, with RUN/params/orchestrator.yaml), else None.
+
+    A study's folder (task study) is read as the replicate of `session` (seed_S/batch), by default its first
+    seed's: the replicate's batch, analysed with its seed as the study did."""
     from cassl.experiment.profile import load_profile
+    from cassl.experiment.study import BATCH, replicate_profile, session_name
 
     folders = {bag.resolve().parent.parent if bag.resolve().parent.name == "bags" else None for bag in bags}
     folder = folders.pop() if len(folders) == 1 else None
@@ -82,8 +87,13 @@ def run_settings(bags: list[Path]) -> RunSettings | None:
     params = folder / RUN_PARAMS
     try:
         values = next(iter(yaml.safe_load(params.read_text()).values()))["ros__parameters"]
+        profile = load_profile(str(values["profile"]))
+        if values.get("task") == "study":
+            chosen = re.fullmatch(rf"seed_(\d+)/{BATCH}", session or "")
+            seed = int(chosen.group(1)) if chosen else int(values.get("study_seeds", [0])[0])
+            return RunSettings(folder, session_name(seed, BATCH), replicate_profile(profile, seed))
         session = Path(values.get("run_dir", folder)).name  # the orchestrator's session is its run folder's name
-        return RunSettings(folder, session, load_profile(str(values["profile"])))
+        return RunSettings(folder, session, profile)
     except (yaml.YAMLError, AttributeError, KeyError, StopIteration, TypeError):
         raise ConfigError(f"{params}: not the orchestrator's parameters with its profile") from None
     except ConfigError as e:
@@ -148,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     from cassl_learner.sensitivity import analyze, compare, surrogate_indices
     from cassl_learner.surrogates import fit_surrogate
 
-    used = apply_run_settings(args, run_settings(args.bags))
+    used = apply_run_settings(args, run_settings(args.bags, args.session))
     if used:
         print(used)
     trials = sensitivity_trials(load_trials(args.bags), args.session)
