@@ -18,6 +18,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("rclpy")
@@ -187,16 +188,23 @@ def test_two_robots_killed_and_resumed_record_every_trial_once_as_one_robot_did(
     one = {m.trial_id: m for m in _records(closed_bags(one_robot_dir / "bags")) if m.phase == SENSITIVITY}
     assert {m.robot for m in one.values()} == {""}
     for m in two:
-        assert _what_happened(m) == _what_happened(one[m.trial_id]), (m.trial_id, m.failure_detail)
+        assert _same(m, one[m.trial_id]), (m.trial_id, m.failure_detail)
 
 
-def _what_happened(m) -> tuple:
-    """What a trial saw and did: its detection, patch, controls, grasp pose and outcome (the judge's rise
-    for a slip; other failure details hold timings)."""
-    box, g, c = m.detection.bbox, m.grasp_pose.position, m.controls
-    return (m.object_id, box.x_offset, box.y_offset, box.width, box.height, m.detection.height_pc, m.patch_x,
-            m.patch_y, c.theta, c.alpha, c.beta, c.height, c.mode, c.force, g.x, g.y, g.z, m.outcome,
-            m.failure_detail if m.outcome == 2 else "")
+def _same(a, b) -> bool:
+    """Whether two records of a trial saw and did the same: the same object, detection box, patch, controls,
+    outcome (and the judge's rise for a slip); heights and the grasp pose equal to 10 micrometres (a
+    respawned perception's table fit can differ in the seventh digit)."""
+    def exact(m) -> tuple:
+        box, c = m.detection.bbox, m.controls
+        return (m.object_id, box.x_offset, box.y_offset, box.width, box.height, m.patch_x, m.patch_y, c.theta,
+                c.alpha, c.beta, c.height, c.mode, c.force, m.outcome, m.failure_detail if m.outcome == 2 else "")
+
+    def metric(m) -> list[float]:
+        g = m.grasp_pose.position
+        return [m.detection.height_pc, m.detection.table_height, g.x, g.y, g.z]
+
+    return exact(a) == exact(b) and bool(np.allclose(metric(a), metric(b), rtol=0, atol=1e-5))
 
 
 FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator",
@@ -240,7 +248,7 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == SENSITIVITY}
     batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == SENSITIVITY]
     assert len(batch) == len(undisturbed)
-    differ = [m.trial_id for m in batch if _what_happened(m) != _what_happened(undisturbed[m.trial_id])]
+    differ = [m.trial_id for m in batch if not _same(m, undisturbed[m.trial_id])]
     assert not differ, (differ, faults.killed)
     indices = json.loads((folder / "seed_0" / "indices.json").read_text())
     assert indices["trials"] == json.loads((run_dir / "indices.json").read_text())["trials"]
