@@ -15,12 +15,13 @@ def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
     """seed_S/montage.png for each replicate whose records are in study_dir/bags (kept as is when there are
     none, as in a committed copy)."""
     from cassl.bag.trials import load_trials
+    from cassl.errors import ConfigError
     from cassl.report.run_folder import closed_bags
 
-    if not (study_dir / "bags").is_dir():
+    try:
+        records = load_trials(closed_bags(study_dir / "bags", []))
+    except ConfigError:  # no bags (a committed copy), or none closed yet (a study still running)
         return
-    bags = closed_bags(study_dir / "bags", [])
-    records = load_trials(bags)
     for seed in seeds:
         session = REFERENCE_SESSION.format(seed=seed)
         final = max((r.stage for r in records if r.session == session and r.phase == PHASE_EVALUATION), default=None)
