@@ -1,8 +1,8 @@
 """The study's timing, printed as JSON: wall time per replicate and per method, and trials per minute.
 
-Reads a study folder's seed_S/timing.json (the wall time of the processes that ran each unit, trainings
-included; resumes add up) and seed_S/results.json (how many trials each unit has), or the same files in a
-committed copy under docs/results/. Run the study on a quiet machine for figures worth quoting.
+Reads the timing in a study folder's seed_S/results.json (the wall time of the processes that ran each unit,
+trainings included; resumes add up), or in a committed copy under docs/results/. Run the study on a quiet
+machine for figures worth quoting.
 
 Usage: python benchmarks/study.py STUDY_DIR [STUDY_DIR ...]
 """
@@ -16,8 +16,8 @@ from pathlib import Path
 def study_timing(folder: Path) -> dict:
     study = json.loads((folder / "study.json").read_text())
     replicates = {}
-    for path in sorted(folder.glob("seed_*/timing.json"), key=lambda p: int(p.parent.name[5:])):
-        timing = json.loads(path.read_text())
+    for path in sorted(folder.glob("seed_*/results.json"), key=lambda p: int(p.parent.name[5:])):
+        timing = json.loads(path.read_text()).get("timing", {})
         units = {u: {"minutes": round(t["seconds"] / 60, 2), "trials_run": t["trials_run"],
                      "trials_per_min": round(60 * t["trials_run"] / t["seconds"], 1) if t["seconds"] else None}
                  for u, t in timing.items()}
