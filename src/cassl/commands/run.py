@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from pathlib import Path
 
 from cassl.commands.report import write_report
+from cassl.errors import ConfigError
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher
@@ -72,7 +74,10 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
         if lock is not None:
             lock.close()
     if code == 0:
-        write_report(run_dir)
+        try:
+            write_report(run_dir)
+        except ConfigError as exc:  # stopped before anything was reportable (e.g. Ctrl-C early in a study)
+            print(f"warning: no report: {exc}", file=sys.stderr)
     return code
 
 
