@@ -231,7 +231,7 @@ def test_no_detection_after_the_placement(graph):
     def scene(request):
         response = good(request)
         if request.object_ids:
-            graph[0].sensors.detections = None  # perception saw nothing
+            graph[0].sensors.detections.clear()  # perception saw nothing
         return response
 
     fake.answer["scene"] = scene

@@ -101,3 +101,22 @@ def test_robot_graph_repeats_the_robot_nodes_under_their_namespaces():
     assert "/perception/objects" not in topics and len(topics) == len(recorder.parameters["types"])
     with pytest.raises(ValueError):
         robot_namespaces(0)
+
+
+def test_the_first_detections_after_a_time_are_the_earliest_frame_not_the_latest():
+    from cassl_msgs.msg import DetectedObject, DetectedObjects
+    from sensor_msgs.msg import Image
+    from std_msgs.msg import Header
+
+    from cassl.orchestrator.sensors import Sensors
+    from cassl.ros_time import time_msg
+
+    sensors = Sensors()
+    for t in (0.5, 1.0, 1.5):  # the worker looks only after all three came (a loaded machine)
+        header = Header(stamp=time_msg(t))
+        sensors.on_rgb(Image(header=header))
+        sensors.on_depth(Image(header=header))
+        sensors.on_detections(DetectedObjects(header=header, objects=[DetectedObject(id=int(2 * t))]))
+    detections, rgb, _ = sensors.detection_after(0.9, 0.1)
+    assert detections.objects[0].id == 2 and rgb.header.stamp == time_msg(1.0)
+    assert sensors.detection_after(1.5, 0.05) is None

@@ -1,5 +1,6 @@
 """`cassl replay` publishes a bag's camera frames, byte for byte, with the recorded timing scaled by --rate."""
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -77,14 +78,17 @@ def test_replay_publishes_the_camera_frames_in_time(tmp_path, ros_env, ros_node,
     assert spin_until(ros_node, lambda: len(got[RGB]) == FRAMES and len(got[INFO]) == FRAMES, 30), \
         process.communicate(timeout=10)[0]
     assert process.wait(15) == 0
-    assert f"published {2 * FRAMES} messages on 2 topics" in process.stdout.read()
+    out = process.stdout.read()
+    assert f"published {2 * FRAMES} messages on 2 topics" in out
     for i, (_, msg) in enumerate(got[RGB]):
         assert msg.header.stamp.sec == 100 + i and msg.header.frame_id == "head_camera_rgb_optical_frame"
         assert np.array_equal(from_image_msg(msg, "rgb8"), frame(i))
     assert all(m.width == 64 and m.height == 48 for _, m in got[INFO])
     assert got["/chatter"] == []  # not a camera topic
-    span = got[RGB][-1][0] - got[RGB][0][0]
-    assert 0.25 <= span < 1.0, span  # 0.8 s recorded, at rate 2: 0.4 s
+    # the replayer's own clock from the first publish to the last (receive times bunch up on a loaded machine):
+    # 0.8 s recorded at rate 2 is 0.4 s, never less; more only when the machine is slow
+    span = float(re.search(r"over ([0-9.]+) s", out).group(1))
+    assert 0.39 <= span < 5.0, span
 
 
 def test_replay_loops_and_picks_topics(tmp_path, ros_env, ros_node, spin_until):

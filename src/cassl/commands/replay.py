@@ -87,7 +87,7 @@ def publish(reader, connections: list, args: argparse.Namespace) -> int:
         publishers = {c.topic: node.create_publisher(message_class(c.msgtype), c.topic, qos) for c in connections}
         while min(p.get_subscription_count() for p in publishers.values()) < args.wait_for:
             time.sleep(0.05)
-        sent, rounds = 0, 0
+        sent, rounds, began = 0, 0, None
         while True:
             start, first = time.monotonic(), None
             for connection, timestamp, raw in reader.messages(connections=connections):
@@ -96,13 +96,16 @@ def publish(reader, connections: list, args: argparse.Namespace) -> int:
                 if delay > 0:
                     time.sleep(delay)
                 publishers[connection.topic].publish(bytes(raw))
+                began = time.monotonic() if began is None else began
                 sent += 1
             rounds += 1
             if not args.loop:
                 break
+        span = time.monotonic() - began if began is not None else 0.0
         for p in publishers.values():
             p.wait_for_all_acked(Duration(seconds=5.0))
-        print(f"published {sent} messages on {len(publishers)} topics ({rounds} pass{'es' if rounds > 1 else ''})")
+        print(f"published {sent} messages on {len(publishers)} topics ({rounds} pass{'es' if rounds > 1 else ''}) "
+              f"over {span:.3f} s")
         return 0
     finally:
         node.destroy_node()

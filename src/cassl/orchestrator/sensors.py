@@ -31,14 +31,15 @@ class Sensors:
         self.info: CameraInfo | None = None
         self.clock = 0.0
         self.joints: JointState | None = None
-        self.detections: DetectedObjects | None = None
+        self.detections: OrderedDict[float, DetectedObjects] = OrderedDict()  # by stamp, the latest KEPT_FRAMES
 
     def forget(self) -> None:
         """Drop the frames, clock, joint state and detections (a respawned sim's clock starts again)."""
         with self._changed:
             self.rgb.clear()
             self.depth.clear()
-            self.clock, self.joints, self.detections = 0.0, None, None
+            self.detections.clear()
+            self.clock, self.joints = 0.0, None
 
     def _keep(self, frames: OrderedDict, msg: Image) -> None:
         with self._changed:
@@ -66,7 +67,9 @@ class Sensors:
 
     def on_detections(self, msg: DetectedObjects) -> None:
         with self._changed:
-            self.detections = msg
+            self.detections[stamp_of(msg)] = msg
+            while len(self.detections) > KEPT_FRAMES:
+                self.detections.popitem(last=False)
             self._changed.notify_all()
 
     def wait(self, condition, timeout: float):
@@ -80,13 +83,11 @@ class Sensors:
                          timeout)
 
     def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
-        """The first detections (one object or more) stamped after sim time t, with their RGB and depth images."""
+        """The first detections (one object or more) stamped after sim time t, with their RGB and depth images:
+        the earliest such frame, however late the worker looks (later frames carry other camera noise)."""
         def ready():
-            d = self.detections
-            if d is None or not d.objects or stamp_of(d) <= t:
-                return None
-            s = stamp_of(d)
-            if s in self.rgb and s in self.depth:
-                return d, self.rgb[s], self.depth[s]
+            for s, d in sorted(self.detections.items()):
+                if s > t and d.objects and s in self.rgb and s in self.depth:
+                    return d, self.rgb[s], self.depth[s]
             return None
         return self.wait(ready, timeout)
