@@ -2,12 +2,12 @@
 computed from the results, and the same numbers from the compact copy that docs/results/ keeps."""
 
 import json
-import shutil
 
 import numpy as np
 import pytest
 from synthetic_executor import SyntheticExecutor
 
+from cassl.cli import main
 from cassl.commands.report import write_report
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
@@ -55,12 +55,9 @@ def test_the_report_quotes_numbers_computed_from_the_outcomes(study_dir, capsys)
 def test_the_committed_compact_results_give_the_same_report(study_dir, tmp_path):
     write_report(study_dir)
     compact = tmp_path / "compact"
-    compact.mkdir()
-    shutil.copy(study_dir / "study.json", compact)
-    for seed in (0, 1):
-        (compact / f"seed_{seed}").mkdir()
-        shutil.copy(study_dir / f"seed_{seed}" / "results.json", compact / f"seed_{seed}")
-    write_report(compact)
+    assert main(["report", str(study_dir), "--compact", str(compact)]) == 0
+    kept = sorted(str(p.relative_to(compact)) for p in compact.rglob("*") if p.is_file() and p.parent.name != "report")
+    assert kept == ["placements.json", "seed_0/results.json", "seed_1/results.json", "study.json"]
     assert (json.loads((compact / "report" / "study_summary.json").read_text()) ==
             json.loads((study_dir / "report" / "study_summary.json").read_text()))
     assert (compact / "report" / "report.md").read_text() == (study_dir / "report" / "report.md").read_text()

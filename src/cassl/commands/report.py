@@ -12,7 +12,8 @@ A study folder (it has study.json) gets the study's report instead (cassl.report
 study_summary.json, methods.png, stages.png, learning_curves.png, s2_seed_S.png and a montage of each
 replicate's grasps (cut from the bags when the folder has them, else the replicates' own montage.png). It
 reads only study.json and seed_S/results.json, so the compact copy committed under docs/results/ gives the
-same numbers.
+same numbers; `--compact DIR` writes that copy (study.json, placements.json, seed_S/results.json and
+montage.png) into DIR and the report into DIR/report.
 """
 
 from __future__ import annotations
@@ -29,11 +30,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run_dir", type=Path, metavar="RUN_DIR",
                         help="run folder (holding bags/ and the run's JSON results)")
     parser.add_argument("--out", type=Path, metavar="DIR", help="folder for the report (default RUN_DIR/report)")
+    parser.add_argument("--compact", type=Path, metavar="DIR",
+                        help="a study only: copy its compact results into DIR (e.g. docs/results/NAME), report there")
 
 
 def run(args: argparse.Namespace) -> int:
-    write_report(args.run_dir, args.out)
+    if args.compact is not None:
+        write_report(compact_copy(args.run_dir, args.compact), args.out)
+    else:
+        write_report(args.run_dir, args.out)
     return 0
+
+
+def compact_copy(study_dir: Path, out: Path) -> Path:
+    """Copy what a study's report needs (no bags, no checkpoints) into `out`; return `out`."""
+    import shutil
+
+    if not (study_dir / "study.json").is_file():
+        raise ConfigError(f"{study_dir}: --compact needs a study folder (with study.json)")
+    files = [study_dir / "study.json", study_dir / "placements.json",
+             *(f for seed in sorted(study_dir.glob("seed_*")) for f in (seed / "results.json", seed / "montage.png"))]
+    try:
+        for f in files:
+            if f.is_file():
+                target = out / f.relative_to(study_dir)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(f, target)
+    except OSError as e:
+        raise ConfigError(f"cannot copy the compact results to {out}: {e}") from None
+    return out
 
 
 def write_report(run_dir: Path, out: Path | None = None) -> None:
