@@ -78,6 +78,13 @@ def rank(indices: Indices) -> Curriculum:
     return Curriculum(tuple(NAMES[i] for i in order), tuple(steps))
 
 
+def importance_first(indices: Indices) -> Curriculum:
+    """The controls by decreasing total effect ST (ties in Table I order): the study's alternative to Eqn. 2."""
+    indices.require_finite()
+    order = sorted(range(len(NAMES)), key=lambda i: (-float(indices.st[i]), i))
+    return Curriculum(tuple(NAMES[i] for i in order))
+
+
 def fixed_order(names: list[str] | tuple[str, ...]) -> Curriculum:
     """A user-given order; must name every control exactly once."""
     for name in names:

@@ -14,7 +14,7 @@ from collections import Counter
 import numpy as np
 
 from cassl_learner.controls import NAMES
-from cassl_learner.curriculum import rank
+from cassl_learner.curriculum import importance_first, rank
 from cassl_learner.design import Design, rows_per_sample
 from cassl_learner.sensitivity import Indices, SensitivityError, analyze, surrogate_indices
 from cassl_learner.surrogates import fit_surrogate
@@ -27,8 +27,7 @@ def _indices(design: Design, y: np.ndarray, source: str, seed: int, surrogate_n:
 
 
 def _orders(indices: Indices) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    by_st = tuple(NAMES[i] for i in sorted(range(len(NAMES)), key=lambda i: (-float(indices.st[i]), i)))
-    return rank(indices).order, by_st
+    return rank(indices).order, importance_first(indices).order
 
 
 def ranking_stability(design: Design, outcomes: np.ndarray, source: str, resamples: int, seed: int,

@@ -11,15 +11,14 @@ import numpy as np
 import pytest
 from synthetic_executor import Killed, SyntheticExecutor
 
-from cassl.experiment.methods import (METHODS, PHASE_BASELINE, RANDOM_CURRICULA, STAGED_SPLIT, importance_first,
-                                      method_steps)
+from cassl.experiment.methods import METHODS, PHASE_BASELINE, RANDOM_CURRICULA, STAGED_SPLIT, method_steps
 from cassl.experiment.placements import evaluation_placements
 from cassl.experiment.plan import CURRICULUM, EVALUATION, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study, session_name
 from cassl_learner.checkpoints import load_checkpoint
 from cassl_learner.controls import NAMES
-from cassl_learner.curriculum import fixed_order
+from cassl_learner.curriculum import fixed_order, importance_first
 from cassl_learner.sensitivity import Indices
 
 SPLITS = {"train": [f"t{i}" for i in range(6)], "A": [f"t{i}" for i in range(3)], "B": ["b0", "b1", "b2"]}

@@ -5,9 +5,8 @@ puts their outcomes in design order (not labelled or missing rows count as NaN: 
 dropped), runs SALib's Sobol analysis (S1, ST, S2 with 95% bootstrap half-widths) and ranks the controls
 by Eqn. 2. With --source surrogate (--surrogate) it also fits a logistic surrogate to the same trials,
 analyses its predicted success over a dense design, prints both side by side and ranks by the surrogate's
-indices. The JSON
-written by --out holds the indices the curriculum came from (readable by `cassl curriculum --indices`),
-the curriculum steps and what was analysed.
+indices. The JSON written by --out holds the indices the curriculum came from (readable by `cassl
+curriculum --indices`), the curriculum steps and what was analysed.
 
 When the bags lie in a run folder (RUN/bags/NAME, with the launcher's RUN/params/orchestrator.yaml), the
 defaults are the run's: its profile's seed, sobol_n and sensitivity source and its session, as Algorithm 1

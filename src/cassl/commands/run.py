@@ -15,14 +15,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
-import time
 from pathlib import Path
 
 from cassl.commands.report import write_report
 from cassl.errors import ConfigError
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
-from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher
+from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_namespaces, with_robots
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
@@ -64,8 +63,7 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     try:
         while True:
             code = _launch(args, profile, run_dir, orchestrator, domain)
-            now = time.monotonic()
-            crashes = [t for t in crashes if now - t < RESPAWN_WINDOW] + [now]
+            crashes = recent_crashes(crashes)
             if code != CRASHED or len(crashes) > RELAUNCH_LIMIT:
                 break
             print(f"[{args.command}] a required node was killed: launching the graph again to resume "

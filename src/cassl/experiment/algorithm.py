@@ -119,21 +119,23 @@ def batch_indices(design: Design, batch: Sequence[TrialRecord], seed: int,
 
 
 def write_indices(path: Path, source: str, design: Design, batch: Sequence[TrialRecord],
-                  indices: dict[str, Indices]) -> None:
+                  indices: dict[str, Indices]) -> dict:
     y = design_outcomes(batch, len(design))
-    write_json(path, {"source": source, "design_rows": len(design), "labelled": int(np.isfinite(y).sum()),
-                      "success_rate": float(np.nanmean(y)), **{k: v.to_dict() for k, v in indices.items()}})
+    return write_json(path, {"source": source, "design_rows": len(design), "labelled": int(np.isfinite(y).sum()),
+                             "success_rate": float(np.nanmean(y)), **{k: v.to_dict() for k, v in indices.items()}})
 
 
-def write_curriculum(path: Path, curriculum: Curriculum, fixed: bool) -> None:
-    write_json(path, {"order": list(curriculum.order), "fixed": fixed,
-                      "steps": [{"remaining": list(s.remaining), "chosen": list(s.chosen), "E": s.energy}
-                                for s in curriculum.steps]})
+def write_curriculum(path: Path, curriculum: Curriculum, fixed: bool) -> dict:
+    return write_json(path, {"order": list(curriculum.order), "fixed": fixed,
+                             "steps": [{"remaining": list(s.remaining), "chosen": list(s.chosen), "E": s.energy}
+                                       for s in curriculum.steps]})
 
 
-def write_json(path: Path, data: dict) -> None:
-    """Write atomically (a temporary file renamed over the old one)."""
+def write_json(path: Path, data: dict) -> dict:
+    """Write atomically (a temporary file renamed over the old one); return what was written, as read back."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
+    text = json.dumps(data, indent=2)
+    tmp.write_text(text)
     tmp.replace(path)
+    return json.loads(text)

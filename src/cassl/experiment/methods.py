@@ -27,8 +27,7 @@ import numpy as np
 
 from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import CURRICULUM, PlannedTrial
-from cassl_learner.controls import NAMES
-from cassl_learner.curriculum import Curriculum, fixed_order, rank
+from cassl_learner.curriculum import Curriculum, fixed_order, importance_first, rank
 from cassl_learner.sensitivity import Indices
 
 PHASE_BASELINE = 2  # GraspTrial.PHASE_BASELINE
@@ -59,13 +58,6 @@ def check_methods(names: Sequence[str]) -> tuple[str, ...]:
     if unknown or len(set(names)) != len(names) or not names:
         raise ValueError(f"methods must be distinct names among {', '.join(METHODS)}; got {', '.join(names)}")
     return tuple(names)
-
-
-def importance_first(indices: Indices) -> Curriculum:
-    """The controls by decreasing total effect ST (ties in Table I order)."""
-    indices.require_finite()
-    order = sorted(range(len(NAMES)), key=lambda i: (-float(indices.st[i]), i))
-    return Curriculum(tuple(NAMES[i] for i in order))
 
 
 def method_curriculum(method: str, indices: dict[str, Indices], source: str) -> Curriculum | None:

@@ -139,14 +139,14 @@ class Replicate:
         return Steps(self.study.executor, self.study.done[session],
                      lambda label, *a: self.study.progress(f"seed {self.seed} {unit}: {label}", *a))
 
-    def _timed(self, unit: str, started: float, trials_before: int) -> None:
+    def _timed(self, unit: str, started: float, trials_before: int) -> dict:
         """Add this process's wall time and trials for the unit to seed_S/timing.json (resumes add up)."""
         path = self.folder / "timing.json"
         timing = json.loads(path.read_text()) if path.is_file() else {}
         entry = timing.setdefault(unit, {"seconds": 0.0, "trials_run": 0})
         entry["seconds"] = round(entry["seconds"] + time.monotonic() - started, 1)
         entry["trials_run"] += len(self.study.done[session_name(self.seed, unit)]) - trials_before
-        write_json(path, timing)
+        return write_json(path, timing)
 
     def run(self) -> None:
         started, before = time.monotonic(), len(self.study.done[session_name(self.seed, BATCH)])
@@ -155,7 +155,7 @@ class Replicate:
         batch = steps.collect("quasi-random batch", self.plan.batch,
                               lambda t: Sampling("quasi_random", values=design.values[t.design_row]))
         indices = batch_indices(design, batch, self.seed, ("trials", "surrogate"))
-        write_indices(self.folder / "indices.json", self.profile.sensitivity_source, design, batch, indices)
+        written = write_indices(self.folder / "indices.json", self.profile.sensitivity_source, design, batch, indices)
         stability = self._stability(batch)
         m0 = self.folder / BATCH / "checkpoints" / "stage_0.pt"
         steps.train(m0, 0, batch, self.profile.train, (), None)
@@ -163,15 +163,14 @@ class Replicate:
         results = {"seed": self.seed, "profile": self.profile.name, "sensitivity_source": self.profile.sensitivity_source,
                    "novel_sets": [name for name, ps in self.study.lists.items()
                                   if not {p.object_id for p in ps} & train],
-                   "indices": json.loads((self.folder / "indices.json").read_text()), "stability": stability,
+                   "indices": written, "stability": stability,
                    "batch": _tally(batch), "M0": self._evaluate(steps, m0, 0, self.plan.final_evaluation(0)),
                    "methods": {}}
         self._timed(BATCH, started, before)
         for method in self.study.methods:
             started, before = time.monotonic(), len(self.study.done[session_name(self.seed, method)])
             results["methods"][method] = self._method(method, batch, indices, m0)
-            self._timed(method, started, before)
-            results["timing"] = json.loads((self.folder / "timing.json").read_text())
+            results["timing"] = self._timed(method, started, before)
             write_json(self.folder / "results.json", results)
 
     def _stability(self, batch: list[TrialRecord]) -> dict:
@@ -189,8 +188,8 @@ class Replicate:
         steps = self._steps(method)
         folder = self.folder / method
         curriculum = method_curriculum(method, indices, self.profile.sensitivity_source)
-        if curriculum is not None:
-            write_curriculum(folder / "curriculum.json", curriculum, fixed=not curriculum.steps)
+        written = (write_curriculum(folder / "curriculum.json", curriculum, fixed=not curriculum.steps)
+                   if curriculum is not None else None)
         order = curriculum.order if curriculum is not None else ()
         data, model, stages = list(batch), m0, []
         for step in method_steps(method, self.plan.budget, curriculum, self.profile.study.staged_epsilon):
@@ -211,8 +210,7 @@ class Replicate:
             for k in range(1, final):
                 models[f"M{k}"] = self._evaluate(steps, folder / "checkpoints" / f"stage_{k}.pt", k,
                                                  self.plan.stage_evaluation(k))
-        return {"order": list(order), "curriculum": json.loads((folder / "curriculum.json").read_text())
-                if curriculum is not None else None, "steps": stages, "final": f"M{final}", "models": models}
+        return {"order": list(order), "curriculum": written, "steps": stages, "final": f"M{final}", "models": models}
 
     def _evaluate(self, steps: Steps, checkpoint: Path, stage: int,
                   evaluation: tuple[Sequence[Placement], list[PlannedTrial]]) -> dict:

@@ -36,6 +36,12 @@ RESPAWNS = "respawns.log"
 CRASHED = 3  # exit code: a required node was killed by a signal (the graph can be run again to resume)
 
 
+def recent_crashes(crashes: list[float]) -> list[float]:
+    """The crash times still inside RESPAWN_WINDOW, and one more now (more than RESPAWN_LIMIT: give up)."""
+    now = time.monotonic()
+    return [t for t in crashes if now - t < RESPAWN_WINDOW] + [now]
+
+
 def _die_with_parent() -> None:
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
@@ -133,15 +139,14 @@ class Launcher:
         """Schedule a crashed respawn node's restart (and log the crash); False when it may not respawn."""
         if not child.spec.respawn or code in (0, 2):
             return False
-        now = time.monotonic()
-        child.crashes = [t for t in child.crashes if now - t < RESPAWN_WINDOW] + [now]
+        child.crashes = recent_crashes(child.crashes)
         if len(child.crashes) > RESPAWN_LIMIT:
             self._say(f"{child.spec.name} crashed {len(child.crashes)} times in {RESPAWN_WINDOW / 60:g} min: "
                       "not restarted again", error=True)
             return False
         with (self.run_dir / RESPAWNS).open("a") as log:
             log.write(f"{time.time():.3f} {child.spec.name} {code}\n")
-        child.restart_at = now + child.spec.respawn_delay
+        child.restart_at = child.crashes[-1] + child.spec.respawn_delay
         self._say(f"{child.spec.name} exited with code {code} (crashed); restarting it in {child.spec.respawn_delay:g} s "
                   f"(crash {len(child.crashes)} of at most {RESPAWN_LIMIT} in {RESPAWN_WINDOW / 60:g} min)")
         return True

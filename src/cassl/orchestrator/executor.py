@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 import traceback
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -95,6 +96,15 @@ def arm_positions(state: JointState) -> np.ndarray:
     """The 7 arm joints of a joint state, in ARM_JOINTS order."""
     names = list(state.name)
     return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
+
+
+def wait_until_up(missing: Callable[[], list[str]], timeout: float, what: str) -> None:
+    """Poll until missing() names nothing; RuntimeError `what`, naming what is still missing, after `timeout` s."""
+    deadline = time.monotonic() + timeout
+    while gone := missing():
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{what}: no {', '.join(gone)}")
+        time.sleep(0.1)
 
 
 def plan_seed(trial: PlannedTrial) -> int:
@@ -209,16 +219,11 @@ class GraphExecutor:
         """After a respawn: wait for every server, forget the streams of before (a new sim's clock starts again),
         learn the background again."""
         self.seen = self.respawns.count()
-        deadline = time.monotonic() + self.startup_timeout
         self.sensors.forget()
-        def missing() -> list[str]:  # a camera frame of the new sim too: perception drops the old ones on it
-            return [name for name, up in {**self.ready(), "a camera frame": bool(self.sensors.rgb)}.items() if not up]
-
-        while gone := missing():
-            if time.monotonic() > deadline:
-                raise RuntimeError(f"the graph is not back {self.startup_timeout:g} s after a respawn: "
-                                   f"no {', '.join(gone)}")
-            time.sleep(0.2)
+        # a camera frame of the new sim too: perception drops the old ones on it
+        wait_until_up(lambda: [name for name, up in {**self.ready(), "a camera frame": bool(self.sensors.rgb)}.items()
+                               if not up],
+                      self.startup_timeout, f"the graph is not back {self.startup_timeout:g} s after a respawn")
         self.background_stale = True
 
     def _attempt(self, trial: PlannedTrial, sampling: Sampling) -> GraspTrial:

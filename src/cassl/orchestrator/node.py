@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import re
 import threading
-import time
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,7 +31,7 @@ from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experim
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
 from cassl.orchestrator.bags import done_by_session, done_trials
-from cassl.orchestrator.executor import GraphExecutor, Timeouts
+from cassl.orchestrator.executor import GraphExecutor, Timeouts, wait_until_up
 from cassl.launch.launcher import RESPAWNS
 from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
@@ -115,11 +114,8 @@ class OrchestratorNode(Node):
             raise NodeFinished(self.code)
 
     def _wait_for_graph(self) -> None:
-        deadline = time.monotonic() + self.startup_timeout
-        while missing := list(dict.fromkeys(name for e in self.robots for name, up in e.ready().items() if not up)):
-            if time.monotonic() > deadline:
-                raise RuntimeError(f"the graph is not up after {self.startup_timeout:g} s: no {', '.join(missing)}")
-            time.sleep(0.1)
+        wait_until_up(lambda: list(dict.fromkeys(name for e in self.robots for name, up in e.ready().items() if not up)),
+                      self.startup_timeout, f"the graph is not up after {self.startup_timeout:g} s")
 
     def _plan(self) -> list[PlannedTrial]:
         if self.task == "experiment":

@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from cassl.experiment.study import session_name
 from cassl.report.study_figures import DPI, PHASE_EVALUATION, montage
-
-REFERENCE_SESSION = "seed_{seed}/cassl"
+from cassl.report.study_summary import REFERENCE
 
 
 def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
@@ -23,10 +23,10 @@ def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
     except ConfigError:  # no bags (a committed copy), or none closed yet (a study still running)
         return
     for seed in seeds:
-        session = REFERENCE_SESSION.format(seed=seed)
+        session = session_name(seed, REFERENCE)
         final = max((r.stage for r in records if r.session == session and r.phase == PHASE_EVALUATION), default=None)
         chosen = [r for r in records if r.session == session and r.phase == PHASE_EVALUATION and r.stage == final]
-        figure = montage(chosen, f"cassl M{final}, seed {seed}: greedy grasps on the paired evaluation "
+        figure = montage(chosen, f"{REFERENCE} M{final}, seed {seed}: greedy grasps on the paired evaluation "
                                  "(θ α β in degrees, h height, m mode, f force)")
         if figure is not None:
             figure.savefig(study_dir / f"seed_{seed}" / "montage.png", dpi=DPI)

@@ -6,12 +6,12 @@ seed_S/results.json. Nothing here is typed in: every rate, interval and test com
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from cassl.errors import ConfigError
+from cassl.report.run_folder import read_json
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
 from cassl_learner.controls import NAMES
 
@@ -22,16 +22,11 @@ PAPER_DRAWS = 2000
 
 def read_study(folder: Path) -> tuple[dict, list[dict]]:
     """study.json and each replicate's results.json, in seed order; ConfigError if there are none."""
-    try:
-        study = json.loads((folder / "study.json").read_text())
-    except (OSError, json.JSONDecodeError) as e:
-        raise ConfigError(f"{folder}: not a study folder (no readable study.json: {e})") from None
-    replicates = []
-    for path in sorted(folder.glob("seed_*/results.json"), key=lambda p: int(p.parent.name[5:])):
-        try:
-            replicates.append(json.loads(path.read_text()))
-        except json.JSONDecodeError as e:
-            raise ConfigError(f"{path}: malformed JSON ({e})") from None
+    if not (folder / "study.json").is_file():
+        raise ConfigError(f"{folder}: not a study folder (no study.json)")
+    study = read_json(folder / "study.json")
+    replicates = [read_json(path) for path in sorted(folder.glob("seed_*/results.json"),
+                                                     key=lambda p: int(p.parent.name[5:]))]
     if not replicates:
         raise ConfigError(f"{folder}: no replicate has results yet (seed_S/results.json)")
     return study, replicates
