@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from cassl.ros_env import claim_domain_id, ros_environment
+from cassl.ros_env import claim_domain_id, remove_stale_shared_memory, ros_environment
 
 
 
@@ -21,7 +21,9 @@ def ros_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[st
     """Environment for this test's graph: its own domain, discovery on localhost, logs under tmp_path.
 
     The test process's own os.environ is set the same way, so rclpy in the test joins the same graph.
+    Fast DDS shared memory left by processes an earlier test killed is removed first.
     """
+    remove_stale_shared_memory()
     domain, handle = claim_domain_id()
     env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
     for key, value in env.items():

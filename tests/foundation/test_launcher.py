@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from cassl.launch.launcher import RESPAWN_LIMIT
+from cassl.ros_env import remove_stale_shared_memory
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 
@@ -130,10 +131,17 @@ def test_a_crashed_respawn_node_is_started_again_and_logged_until_its_limit(tmp_
     log = (tmp_path / "run" / "respawns.log").read_text().splitlines()
     assert [line.split()[1:] for line in log] == [["other_camera", "-9"]] * RESPAWN_LIMIT
     assert launch.pids()["head_camera"] == first["head_camera"] and launch.process.poll() is None
-    os.kill(launch.pids()["other_camera"], signal.SIGKILL)  # one crash too many: the graph stops
+    last = launch.pids()["other_camera"]
+    deadline = time.monotonic() + 30
+    while "/dev/shm/fastrtps_" not in Path(f"/proc/{last}/maps").read_text():  # it has joined the graph
+        assert time.monotonic() < deadline, "the restarted camera never mapped its Fast DDS segment"
+        time.sleep(0.05)
+    os.kill(last, signal.SIGKILL)  # one crash too many: the graph stops, and leaves no shared memory behind
     assert launch.wait(60) == 3
     assert f"other_camera crashed {RESPAWN_LIMIT + 1} times in 10 min: not restarted again" in launch.output()
     assert_all_gone([first["head_camera"], launch.pids()["other_camera"]])
+    assert "shared-memory segment(s) and port(s) left in /dev/shm by killed processes" in launch.output()
+    assert remove_stale_shared_memory() == 0  # the launcher removed what its killed nodes left
 
 
 def test_a_respawn_node_that_exits_0_or_2_is_not_restarted(tmp_path, ros_env):

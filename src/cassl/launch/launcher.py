@@ -9,7 +9,9 @@ that crashes (killed by a signal, or an exit code other than 0 and 2) is started
 respawn_delay instead, at most RESPAWN_LIMIT times in RESPAWN_WINDOW seconds; then its crash stops the
 graph as any other. Each crash of a respawned node is a line of RUN_DIR/respawns.log (time, node, exit
 code), written at once: the orchestrator re-runs a trial during which the log grew. Every child asks the
-kernel for SIGKILL should the launcher itself die (PR_SET_PDEATHSIG), so no child outlives it.
+kernel for SIGKILL should the launcher itself die (PR_SET_PDEATHSIG), so no child outlives it. Before the
+graph starts, before a node is restarted and after the graph stops, the Fast DDS shared memory left by killed
+processes is removed (cassl.ros_env.remove_stale_shared_memory).
 Exit code: 0 after a requested stop or a required node finishing with 0; the node's code (2 for bad
 configuration, 4 when it could not write to disk, else 1) when a required node fails; CRASHED (3) when
 it was killed by a signal.
@@ -29,6 +31,7 @@ from pathlib import Path
 
 from cassl.errors import EXIT_DISK_FULL
 from cassl.launch.graph import Graph, NodeSpec
+from cassl.ros_env import remove_stale_shared_memory
 
 PR_SET_PDEATHSIG = 1
 RESPAWN_LIMIT, RESPAWN_WINDOW = 5, 600.0
@@ -73,6 +76,7 @@ class Launcher:
         previous = {s: signal.signal(s, lambda *_: self._stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             code = 0
+            self._remove_stale_shared_memory()
             for spec in self.graph.nodes:
                 if self._stop.is_set():
                     break
@@ -85,6 +89,7 @@ class Launcher:
             else:
                 code = 0
             self.stop()
+            self._remove_stale_shared_memory()
             return code
         finally:
             for sig, handler in previous.items():
@@ -114,6 +119,7 @@ class Launcher:
         for i, child in enumerate(self.children):
             if child.restart_at is not None:
                 if time.monotonic() >= child.restart_at:
+                    self._remove_stale_shared_memory()
                     self.children[i] = self._start(child.spec)
                     self.children[i].crashes = child.crashes
                 continue
@@ -150,6 +156,11 @@ class Launcher:
         self._say(f"{child.spec.name} exited with code {code} (crashed); restarting it in {child.spec.respawn_delay:g} s "
                   f"(crash {len(child.crashes)} of at most {RESPAWN_LIMIT} in {RESPAWN_WINDOW / 60:g} min)")
         return True
+
+    def _remove_stale_shared_memory(self) -> None:
+        removed = remove_stale_shared_memory()
+        if removed:
+            self._say(f"removed {removed} shared-memory segment(s) and port(s) left in /dev/shm by killed processes")
 
     def _stop_one(self, child: Child) -> None:
         for sig, timeout in ((signal.SIGINT, self.stop_timeout), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
