@@ -89,3 +89,21 @@ def test_checkpoint_without_train_digest_loads_but_is_never_reused(saved, tmp_pa
     torch.save(blob, old)
     ck = load_checkpoint(old, expect=CONFIG.network)
     assert ck.train == CONFIG and ck.train_digest is None and not ck.trained_as(CONFIG, "abc123")
+
+
+def test_an_interrupted_save_leaves_the_previous_checkpoint_whole(saved, monkeypatch):
+    path, model = saved
+    before = path.read_bytes()
+    real_save = torch.save
+
+    def interrupted(obj, f):  # a SIGINT half way through writing the file
+        real_save(obj, f)
+        with open(f, "r+b") as handle:
+            handle.truncate(100)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(torch, "save", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        save_checkpoint(path, model, CONFIG, "newdata", 3, ORDER)
+    assert path.read_bytes() == before
+    assert load_checkpoint(path, expect=CONFIG.network).data_digest == "abc123"

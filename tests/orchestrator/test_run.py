@@ -1,6 +1,7 @@
 """`cassl run --profile smoke` through the multi-process graph: killed mid-stage (SIGKILL to the launcher's
-process group), run again to the end, then its bags, indices, curriculum, checkpoints and evaluation; and
-against it, two robots killed and resumed, and a study with every kind of node killed in turn.
+process group), run again and stopped by SIGINT as a training starts, run again to the end; then its bags,
+indices, curriculum, checkpoints and evaluation; and against it, two robots killed and resumed, and a study
+with every kind of node killed in turn.
 
 One run serves both tests: the smoke experiment takes minutes here, and an uninterrupted run would only
 repeat what the resumed one shows (every output is checked after the resume).
@@ -17,6 +18,7 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -29,6 +31,7 @@ from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.study import Study, session_name  # noqa: E402
+from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
 from cassl.launch.faults import FaultInjector  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.orchestrator.node import object_splits  # noqa: E402
@@ -36,6 +39,7 @@ from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
 
 RUN_TIMEOUT = 900  # s for each launch
 KILL_AT = re.compile(r"stage 2 \(\w+\): 1/\d+ trials")  # the first trial of stage 2 is done: kill mid-stage
+TRAINING_STARTED = re.compile(r"training M(\d) on \d+ trials: started")
 
 
 def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.Popen:
@@ -44,38 +48,59 @@ def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.P
                             start_new_session=True)
 
 
-def _wait_for_line(process: subprocess.Popen, log: Path, pattern: re.Pattern, timeout: float) -> bool:
+class Launches(NamedTuple):
+    """The smoke run's three launches: SIGKILLed in stage 2, SIGINTed in a training, run to the end."""
+    run_dir: Path
+    killed: str  # the first launch's output
+    interrupted: str  # the second's
+    interrupted_code: int
+    last: str  # the third's
+    code: int  # the third's exit code
+
+
+def _wait_for_line(process: subprocess.Popen, log: Path, pattern: re.Pattern, timeout: float,
+                   every: float = 0.5) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and process.poll() is None:
         if pattern.search(log.read_text()):
             return True
-        time.sleep(0.5)
+        time.sleep(every)
     return False
 
 
+def _finish(process: subprocess.Popen) -> int:
+    try:
+        return process.wait(RUN_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        return process.wait(30)
+
+
 @pytest.fixture(scope="module")
-def resumed_run(tmp_path_factory):
-    """(run folder, first log, second log, second exit code): killed in stage 2, then run to the end."""
+def resumed_run(tmp_path_factory) -> Launches:
+    """Killed (SIGKILL to the process group) in stage 2; run again and stopped with SIGINT (a Ctrl-C) as soon as
+    a model's training starts; run again to the end."""
     root = tmp_path_factory.mktemp("orchestrator")
     run_dir = root / "smoke"
     domain, lock = claim_domain_id()
     env = ros_environment(domain, "LOCALHOST", root / "ros_logs")
-    first_log, second_log = root / "first.log", root / "second.log"
+    logs = [root / f"launch{i}.log" for i in range(3)]
     try:
-        first = _cassl_run(run_dir, domain, env, first_log)
-        reached = _wait_for_line(first, first_log, KILL_AT, RUN_TIMEOUT)
+        first = _cassl_run(run_dir, domain, env, logs[0])
+        reached = _wait_for_line(first, logs[0], KILL_AT, RUN_TIMEOUT)
         if first.poll() is None:
             os.killpg(first.pid, signal.SIGKILL)
         first.wait(30)
-        assert reached, first_log.read_text()[-3000:]
+        assert reached, logs[0].read_text()[-3000:]
         time.sleep(2)  # the nodes die with the launcher (PR_SET_PDEATHSIG)
-        second = _cassl_run(run_dir, domain, env, second_log)
-        try:
-            code = second.wait(RUN_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            os.killpg(second.pid, signal.SIGKILL)
-            code = second.wait(30)
-        yield run_dir, first_log.read_text(), second_log.read_text(), code
+        second = _cassl_run(run_dir, domain, env, logs[1])
+        reached = _wait_for_line(second, logs[1], TRAINING_STARTED, RUN_TIMEOUT, every=0.02)
+        if second.poll() is None:
+            os.killpg(second.pid, signal.SIGINT)
+        interrupted_code = _finish(second)
+        assert reached, logs[1].read_text()[-3000:]
+        code = _finish(_cassl_run(run_dir, domain, env, logs[2]))
+        yield Launches(run_dir, logs[0].read_text(), logs[1].read_text(), interrupted_code, logs[2].read_text(), code)
     finally:
         lock.close()
 
@@ -90,7 +115,7 @@ def _trial_ids(bags: list[Path]) -> list[int]:
 
 
 def test_run_records_every_trial_and_analyze_reproduces_its_indices(resumed_run, tmp_path):
-    run_dir, _, log, code = resumed_run
+    run_dir, log, code = resumed_run.run_dir, resumed_run.last, resumed_run.code
     assert code == 0, log[-4000:]
     profile = load_profile("smoke")
     plan = experiment_plan(profile, object_splits)
@@ -114,7 +139,7 @@ def test_run_records_every_trial_and_analyze_reproduces_its_indices(resumed_run,
 
 
 def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
-    run_dir, first, second, code = resumed_run
+    run_dir, second, code = resumed_run.run_dir, resumed_run.interrupted, resumed_run.code
     assert code == 0, second[-4000:]
     assert (run_dir / "bags" / "run-recovered" / "metadata.yaml").is_file()  # the killed recorder's bag
     done = int(re.search(r"(\d+) already in the bags", second).group(1))
@@ -128,8 +153,25 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
     assert "training M1" not in second  # stage 1's model was reused, not trained again
 
 
+def test_a_sigint_in_a_training_closes_the_bag_and_the_same_command_resumes(resumed_run):
+    """Ctrl-C as a model's training starts: every node stops cleanly (exit 0), the bag is closed, no checkpoint
+    is half written, and the next launch trains that model again if its training was cut, else goes on."""
+    run = resumed_run
+    assert run.interrupted_code == 0, run.interrupted[-4000:]
+    stopped = re.findall(r"\[launch\] stopped (\w+) \(exit code (-?\d+)\)", run.interrupted)
+    assert {name for name, _ in stopped} >= {"orchestrator", "recorder"} and {c for _, c in stopped} == {"0"}, stopped
+    bag = run.run_dir / "bags" / re.search(r", bag bags/(\S+),", run.interrupted).group(1)
+    assert (bag / "metadata.yaml").is_file() and not bag.with_name(f"{bag.name}-recovered").exists()  # closed
+    stage = TRAINING_STARTED.search(run.interrupted).group(1)
+    cut = not re.search(rf"training M{stage} on \d+ trials: done", run.interrupted)
+    assert bool(re.search(rf"training M{stage} on \d+ trials: started", run.last)) == cut
+    assert not list((run.run_dir / "checkpoints").glob("*.tmp"))
+    for k in range(7):
+        load_checkpoint(run.run_dir / "checkpoints" / f"stage_{k}.pt")  # whole: it loads
+
+
 def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_path):
-    run_dir, _, _, code = resumed_run
+    run_dir, code = resumed_run.run_dir, resumed_run.code
     assert code == 0
     out = tmp_path / "evaluate"
     domain, lock = claim_domain_id()
@@ -160,7 +202,7 @@ def test_two_robots_killed_and_resumed_record_every_trial_once_as_one_robot_did(
     the bags exactly once, both robots ran some, and each trial did exactly what it did on the one robot of
     the experiment run (same detection, patch, controls, grasp pose and outcome: a trial depends on its plan
     entry alone, not on the robot, on what that robot ran before, or on the kill)."""
-    one_robot_dir, _, _, code = resumed_run
+    one_robot_dir, code = resumed_run.run_dir, resumed_run.code
     assert code == 0
     run_dir, log = tmp_path / "two", tmp_path / "two.log"
     domain, lock = claim_domain_id()
@@ -216,7 +258,7 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     one every 14 trials: it finishes with exit 0, every planned trial of each session is in the bags exactly
     once, each batch trial did what it did in the undisturbed one-robot run (so the indices and the curriculum
     are the same), every model is evaluated on the same placements and the study's report is written."""
-    run_dir, _, _, code = resumed_run
+    run_dir, code = resumed_run.run_dir, resumed_run.code
     assert code == 0
     folder, log = tmp_path / "study", tmp_path / "study.log"
     domain, lock = claim_domain_id()
