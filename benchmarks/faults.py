@@ -18,11 +18,11 @@ from collections import Counter
 from pathlib import Path
 
 from cassl.bag.trials import load_trials
+from cassl.experiment.objects import object_splits
 from cassl.experiment.plan import experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.launch.faults import FaultInjector
 from cassl.orchestrator.bags import closed_bags
-from cassl.orchestrator.node import object_splits
 from cassl.ros_env import claim_domain_id, ros_environment
 
 NODES = ("sim_world", "perception", "planner", "policy_server", "recorder", "orchestrator")

@@ -39,9 +39,11 @@ from cassl.experiment.plan import SENSITIVITY  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.report.stats import rate_with_interval  # noqa: E402
 from cassl.report.summary import outcome_name  # noqa: E402
+from cassl.robot import grasp_pose  # noqa: E402
+from cassl.robot.workcell import TABLE_HEIGHT  # noqa: E402
 from cassl_learner.datasets import TRIALS_TOPIC  # noqa: E402
-from cassl_sim import calibration, grasp_pose, objects, trial  # noqa: E402
-from cassl_sim.world import TABLE_HEIGHT, SimWorld  # noqa: E402
+from cassl_sim import calibration, objects, trial  # noqa: E402
+from cassl_sim.world import SimWorld  # noqa: E402
 
 UNTRIED = ("no_detection", "timeout", "error")  # graph trials that never got to a grasp pose: left out
 

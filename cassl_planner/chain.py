@@ -1,8 +1,8 @@
-"""Forward kinematics of the robot model, read from the sim's generated URDF (ROS-free, numpy only).
+"""Forward kinematics of the robot model, read from the robot description's generated URDF (ROS-free, numpy only).
 
 A `Chain` is the list of joints from `base_link` to one link. Revolute joints turn about their axis; fixed
 ones only carry their origin. `tcp_chain()` reaches the gripper's `grasp_frame` through the 7 arm joints.
-(The camera's pose is robot_description.camera_pose(); tests check it against `chain_to(CAMERA_FRAME)`.)
+(The camera's pose is cassl.robot.description.camera_pose(); tests check it against `chain_to(CAMERA_FRAME)`.)
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from cassl_sim import robot_description as rd
+from cassl.robot import description as rd
 
 
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:

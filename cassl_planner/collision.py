@@ -22,10 +22,10 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from cassl.robot import description as rd
+from cassl.robot.hand import MODE_BASIC, SPREAD
+from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE
 from cassl_planner.chain import chain_to
-from cassl_sim import robot_description as rd
-from cassl_sim import world as sim_world
-from cassl_sim.gripper import MODE_BASIC, SPREAD
 
 STATIC_LINKS = ("base_link", "torso_lift_link")  # their collision boxes move into the static body
 HAND_VS = ("shoulder_lift_link", "upperarm_roll_link")  # links the folded-back hand could hit
@@ -44,8 +44,7 @@ class Box:
     half_extents: tuple[float, float, float]
 
 
-def table_box(height: float = sim_world.TABLE_HEIGHT, centre_xy=sim_world.TABLE_CENTER,
-              size=sim_world.TABLE_SIZE) -> Box:
+def table_box(height: float = TABLE_HEIGHT, centre_xy=TABLE_CENTER, size=TABLE_SIZE) -> Box:
     """The table top as a box whose top face is at `height`."""
     half = (size[0] / 2, size[1] / 2, size[2] / 2)
     return Box("table", (float(centre_xy[0]), float(centre_xy[1]), height - half[2]), half)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cassl.robot import description as rd
 from cassl_planner.chain import Chain, tcp_chain
-from cassl_sim import robot_description as rd
 
 STALL_ITERATIONS = 8  # a seed is given up after this many steps without a 1% better error
 LOWER = np.array(rd.ARM_LOWER)

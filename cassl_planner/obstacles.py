@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from cassl.robot.camera import Intrinsics
 from cassl_planner.collision import Box
 from cassl_planner.grasp import pixel_ray
-from cassl_sim.camera import Intrinsics
 
 
 def detection_box(name: str, bbox: tuple[int, int, int, int], height_pc: float, table_height: float,

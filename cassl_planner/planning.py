@@ -21,8 +21,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from cassl.robot import description as rd
 from cassl_planner.collision import CollisionWorld
-from cassl_sim import robot_description as rd
 
 PLANNERS = {
     "EST": og.EST,

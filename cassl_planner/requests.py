@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cassl.robot import description as rd
 from cassl_planner.ik import LOWER, UPPER
-from cassl_sim import robot_description as rd
 
 # PlanArm.RESULT_*: UNREACHABLE = no IK solution, NO_PLAN = no path within the time budget
 OK, INVALID_REQUEST, UNREACHABLE, GOAL_IN_COLLISION, NO_PLAN = range(5)
@@ -33,7 +33,7 @@ class PlannerConfig:
     sample_period: float = 0.05
     ik_restarts: int = 30
     seed: int = 0
-    table_height: float = float("nan")  # NaN: the sim's table (or the detections' H_table)
+    table_height: float = float("nan")  # NaN: the workcell's nominal table (or the detections' H_table)
 
     def check(self) -> str:
         """'' or what is wrong."""

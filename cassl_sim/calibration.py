@@ -15,8 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
-from cassl_sim import grasp_pose, objects, trial
-from cassl_sim.world import TABLE_HEIGHT, SimWorld
+from cassl.robot import grasp_pose
+from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_sim import objects, trial
+from cassl_sim.world import SimWorld
 
 # Table I, in the order theta, alpha, beta, height, mode, force (angles in rad).
 CONTROL_RANGES: dict[str, tuple[float, float]] = {

@@ -1,10 +1,8 @@
-"""PrimeSense-Carmine-1.09-like head camera: intrinsics, rendering, depth noise (ROS-free).
+"""The simulated head camera: rendering and depth noise of the camera model in cassl.robot.camera (ROS-free).
 
-Pinhole, 640x480, fx = fy = 570.34 px (58.6 x 45.6 deg FOV), principal point at the image centre
-(319.5, 239.5) in pixel-index coordinates, no distortion. Depth is registered to the RGB frame (one render),
-z-depth along the optical axis in metres, float32; pixels outside the sensor's range 0.35-3.5 m are NaN
-(REP 118). Noise: z + N(0, (DEPTH_NOISE_K * z^2)^2), rounded to 1 mm (structured-light disparity noise
-grows with the square of range; ~2 mm at 1 m).
+Depth is registered to the RGB frame (one render), z-depth along the optical axis in metres, float32;
+pixels outside the sensor's range 0.35-3.5 m are NaN (REP 118). Noise: z + N(0, (DEPTH_NOISE_K * z^2)^2),
+rounded to 1 mm (structured-light disparity noise grows with the square of range; ~2 mm at 1 m).
 """
 
 from __future__ import annotations
@@ -14,31 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-WIDTH, HEIGHT = 640, 480
-FOCAL = 570.3422  # px, the OpenNI default for the Carmine/Kinect family
+from cassl.robot.camera import Intrinsics
+
 NEAR, FAR = 0.05, 5.0  # render clip planes [m]
 MIN_RANGE, MAX_RANGE = 0.35, 3.5  # sensor range [m]
 DEPTH_NOISE_K = 0.002  # sigma = K * z^2 [m]
 DEPTH_QUANTUM = 0.001  # m
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    width: int = WIDTH
-    height: int = HEIGHT
-    fx: float = FOCAL
-    fy: float = FOCAL
-    cx: float = (WIDTH - 1) / 2
-    cy: float = (HEIGHT - 1) / 2
-
-    def k(self) -> np.ndarray:
-        """The 3x3 camera matrix."""
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
-
-    def project(self, p_optical: np.ndarray) -> np.ndarray:
-        """Pixel (u, v) of 3-D points (..., 3) in the optical frame (z forward, x right, y down)."""
-        p = np.asarray(p_optical, dtype=float)
-        return np.stack([self.fx * p[..., 0] / p[..., 2] + self.cx, self.fy * p[..., 1] / p[..., 2] + self.cy], -1)
 
 
 def depth_sigma(z: np.ndarray | float) -> np.ndarray | float:

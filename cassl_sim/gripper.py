@@ -14,15 +14,11 @@ F, fingers B and C with F/2 each, converted to joint torques at nominal contact 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from cassl_sim import robot_description as rd
+from cassl.robot import description as rd
+from cassl.robot.hand import FORCE_RANGE, MODE_BASIC, MODE_PINCH, SPREAD
 
-MODE_PINCH, MODE_BASIC, MODE_WIDE = 0, 1, 2
-MODE_NAMES = {MODE_PINCH: "pinch", MODE_BASIC: "basic", MODE_WIDE: "wide"}
-SPREAD = {MODE_PINCH: -0.30, MODE_BASIC: 0.0, MODE_WIDE: 0.22}  # rad, B and C (positive: apart)
-FORCE_RANGE = (15.0, 60.0)  # N
 CLOSE_SPEED = 0.110  # m/s at the fingertip
 CLOSE_RATE = CLOSE_SPEED / rd.FINGER_LENGTH  # rad/s of the proximal joint
 PROXIMAL_LEVER = 0.6 * rd.FINGER_LENGTH  # m, nominal contact point for the force -> torque conversion
@@ -32,15 +28,6 @@ SPREAD_TORQUE = 30.0  # N*m, holds the mode
 OPEN_TORQUE = 10.0
 STALL_RATE = 0.05  # rad/s: a proximal joint slower than this is stalled
 CONTACT_DISTANCE = 0.001  # m: contact-manifold points farther apart than this do not touch
-
-
-def validate_command(mode: int, force: float) -> str:
-    """Return an error message for an invalid mode/force, or '' when the command is valid."""
-    if mode not in MODE_NAMES:
-        return f"unknown mode {mode!r} (0 pinch, 1 basic, 2 wide)"
-    if not isinstance(force, (int, float)) or math.isnan(force) or not FORCE_RANGE[0] <= force <= FORCE_RANGE[1]:
-        return f"force {force!r} N outside {FORCE_RANGE[0]:g}..{FORCE_RANGE[1]:g} N"
-    return ""
 
 
 @dataclass

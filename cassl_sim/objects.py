@@ -16,7 +16,6 @@ Splits (fixed; see docs/sim.md):
 
 from __future__ import annotations
 
-import math
 import zlib
 from dataclasses import dataclass
 from functools import lru_cache
@@ -33,7 +32,6 @@ FRICTION_RANGE = (0.4, 1.0)
 DENSITY = 700.0  # kg/m^3 applied to half the bounding-box volume
 MASS_RANGE = (0.05, 0.8)
 SPINNING_FRICTION = 0.02
-COMPASS = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")  # canonical yaw k * -45 deg (clockwise from above)
 
 
 @dataclass(frozen=True)
@@ -177,11 +175,3 @@ def spawn(pb, spec: ObjectSpec, position, orientation) -> int:
     if spec.kind == "mesh":
         pb.changeVisualShape(body, -1, rgbaColor=spec.rgba)
     return body
-
-
-def canonical_yaw(name_or_index: str | int) -> float:
-    """Yaw [rad] of one of the 8 canonical orientations ('N', 'NE', ... or 0..7), clockwise from above."""
-    k = COMPASS.index(name_or_index) if isinstance(name_or_index, str) else int(name_or_index)
-    if not 0 <= k < 8:
-        raise ValueError(f"canonical orientation index {k} outside 0..7")
-    return -k * math.pi / 4

@@ -27,20 +27,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cassl_sim import grasp_pose
-from cassl_sim.gripper import validate_command
-from cassl_sim.world import TABLE_HEIGHT, TIMESTEP, JointPath, PlacedObject, SimWorld
+from cassl.robot import grasp_pose
+from cassl.robot.hand import validate_command
+from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
+from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_sim.world import JointPath, PlacedObject, SimWorld, TIMESTEP
 
 SUCCESS, MISSED, SLIPPED, COLLISION, UNREACHABLE = "success", "missed", "slipped", "collision", "unreachable"
 OUTCOME_CODES = {SUCCESS: 0, MISSED: 1, SLIPPED: 2, COLLISION: 3, UNREACHABLE: 4}  # GraspTrial.OUTCOME_*
-APPROACH_SPEED = 0.3  # m/s
 APPROACH_STOP_FORCE = 15.0  # N, summed hand-object normal force that stops the approach
-TABLE_BACKOFF = 0.012  # m back along the approach after stopping on the table (closing first lowers the tips)
-LIFT_HEIGHT = 0.12  # m
-LIFT_SPEED = 0.4  # m/s
 CLOSE_TIMEOUT = 2.0  # s
 SQUEEZE_TIME = 0.1  # s after the fingers stall
-HOLD_TIME = 0.2  # s
 SHAKE_TIME = 1.0  # s
 SHAKE_AMPLITUDE = 0.5  # rad of wrist roll
 SHAKE_FREQUENCY = 1.5  # Hz

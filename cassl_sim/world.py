@@ -18,17 +18,15 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from cassl.robot import description as rd
+from cassl.robot.camera import Intrinsics
+from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, WORKSPACE
 from cassl_sim import camera, objects
-from cassl_sim import robot_description as rd
 from cassl_sim.gripper import Gripper
 
 TIMESTEP = 1.0 / 240.0
 SOLVER_ITERATIONS = 50  # bullet default; 20-30 weaken friction enough that held grasps slip
-TABLE_HEIGHT = 0.70  # top surface z in base_link [m]
-TABLE_CENTER = (0.85, 0.0)
-TABLE_SIZE = (0.8, 1.2, 0.05)  # top slab x, y, thickness
 TABLE_FRICTION = 0.5
-WORKSPACE = ((0.58, 0.68), (-0.10, 0.10))  # x, y ranges where objects are placed [m]
 FINGER_FRICTION = 1.0
 CONTACT_DISTANCE = 0.001  # m: manifold points farther apart than this are not touching
 FINGER_SPINNING_FRICTION = 1.0
@@ -98,7 +96,7 @@ class SimWorld:
         self.objects: dict[str, PlacedObject] = {}
         self.path: JointPath | None = None
         self.path_steps = 0  # physics steps since the path started (a count: absolute times would round)
-        self.intrinsics = camera.Intrinsics()
+        self.intrinsics = Intrinsics()
         self._build(include_head)
 
     # ---- construction -------------------------------------------------------------------------------------

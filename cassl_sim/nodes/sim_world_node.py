@@ -37,13 +37,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from cassl.errors import ConfigError
+from cassl.robot import description as rd
+from cassl.robot.hand import validate_command
 from cassl.ros_time import time_msg, to_seconds
 from cassl.image_conversion import camera_info_msg, to_image_msg
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
-from cassl_sim import robot_description as rd
-from cassl_sim.gripper import CLOSE_RATE, validate_command
+from cassl_sim.gripper import CLOSE_RATE
 from cassl_sim.trial import APPROACH_STOP_FORCE, TIPS_CROSSED
 from cassl_sim.world import TIMESTEP, JointPath, SimWorld
 

@@ -28,11 +28,11 @@ from cassl.orchestrator import executor as executor_module  # noqa: E402
 from cassl.orchestrator.calls import NodeTimeout  # noqa: E402
 from cassl.orchestrator.executor import GraphExecutor, Timeouts  # noqa: E402
 from cassl.orchestrator.respawns import RespawnLog  # noqa: E402
+from cassl.robot import description as rd  # noqa: E402
+from cassl.robot.motion import LIFT_HEIGHT  # noqa: E402
 from cassl.ros_time import time_msg  # noqa: E402
 from cassl_planner.chain import quaternion_matrix  # noqa: E402
 from cassl_planner.grasp import grasp_poses  # noqa: E402
-from cassl_sim import robot_description as rd  # noqa: E402
-from cassl_sim.trial import LIFT_HEIGHT  # noqa: E402
 
 TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)
 VALUES = np.array([0.0, 0.0, 0.0, 0.5, 1.0, 40.0])  # theta alpha beta height mode force

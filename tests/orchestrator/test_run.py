@@ -28,14 +28,14 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
+from cassl.experiment.objects import object_splits  # noqa: E402
 from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.study import Study, session_name  # noqa: E402
-from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
 from cassl.launch.faults import FaultInjector  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
-from cassl.orchestrator.node import object_splits  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
+from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
 
 RUN_TIMEOUT = 900  # s for each launch
 KILL_AT = re.compile(r"stage 2 \(\w+\): 1/\d+ trials")  # the first trial of stage 2 is done: kill mid-stage

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cassl.perception.geometry import Camera
-from cassl_sim.robot_description import camera_pose
+from cassl.robot.description import camera_pose
 from cassl_sim import objects
 from cassl_sim.world import SimWorld
 

@@ -5,7 +5,8 @@ import pytest
 from scenes import background_frames, iou, place_scene, sim_camera, truths
 
 from cassl.perception.pipeline import Perception, draw
-from cassl_sim.world import TABLE_HEIGHT, SimWorld
+from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_sim.world import SimWorld
 
 SCENES = 20
 

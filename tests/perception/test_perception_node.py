@@ -13,9 +13,10 @@ from scenes import iou, place_scene, truths
 from sensor_msgs.msg import CameraInfo, Image
 
 from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.robot.workcell import TABLE_HEIGHT
 from cassl_msgs.msg import DetectedObjects
 from cassl_msgs.srv import LearnBackground
-from cassl_sim.world import TABLE_HEIGHT, SimWorld
+from cassl_sim.world import SimWorld
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "perception.yaml"
 FRAME = "head_camera_rgb_optical_frame"

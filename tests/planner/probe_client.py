@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl_sim import grasp_pose as gp
-from cassl_sim import robot_description as rd
+from cassl.robot import description as rd
+from cassl.robot import grasp_pose as gp
 
 PROBE = Path(__file__).with_name("plan_probe.py")
 

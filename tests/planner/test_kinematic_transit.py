@@ -6,8 +6,8 @@ whatever the planner process planned before."""
 import numpy as np
 from probe_client import grasp_request, run_probe
 
+from cassl.robot import description as rd
 from cassl_planner.requests import OK
-from cassl_sim import robot_description as rd
 from cassl_sim.world import JointPath, PlacedObject, SimWorld
 
 GOAL = [-0.179, -0.897, 0.337, 1.498, -0.246, 1.012, 0.221]  # the hand above the workspace, pointing down

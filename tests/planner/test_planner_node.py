@@ -18,12 +18,12 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import RegionOfInterest
 
+from cassl.robot import description as rd
+from cassl.robot import grasp_pose as gp
+from cassl.robot.camera import Intrinsics
+from cassl.robot.description import camera_pose
 from cassl_planner.collision import CollisionWorld
 from cassl_planner.obstacles import detection_box
-from cassl_sim import grasp_pose as gp
-from cassl_sim import robot_description as rd
-from cassl_sim.robot_description import camera_pose
-from cassl_sim.camera import Intrinsics
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 ABORTS = ("free()", "Aborted", "core dumped", "Segmentation fault", "terminate called")

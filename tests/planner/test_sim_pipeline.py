@@ -12,11 +12,11 @@ from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from cassl.robot import description as rd
 from cassl_planner.chain import quaternion_matrix
 from cassl_planner.grasp import grasp_motions, grasp_poses
 from cassl_planner.ik import ArmIK
 from cassl_planner.timing import parameterise
-from cassl_sim import robot_description as rd
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 BOX = np.array([0.06, 0.04, 0.08])  # box_06x04x08's extents

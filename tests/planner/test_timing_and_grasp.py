@@ -4,16 +4,16 @@ import math
 
 import numpy as np
 
+from cassl.robot import description as rd
+from cassl.robot import grasp_pose as gp
+from cassl.robot.camera import Intrinsics
+from cassl.robot.description import camera_pose
+from cassl.robot.motion import LIFT_HEIGHT
 from cassl_planner.chain import quaternion_matrix, tcp_chain
 from cassl_planner.grasp import grasp_motions, grasp_poses, grasp_poses_at_pixel, patch_point
 from cassl_planner.ik import ArmIK
 from cassl_planner.obstacles import detection_box
 from cassl_planner.timing import parameterise
-from cassl_sim import grasp_pose as gp
-from cassl_sim import robot_description as rd
-from cassl_sim.robot_description import camera_pose
-from cassl_sim.camera import Intrinsics
-from cassl_sim.trial import LIFT_HEIGHT
 
 
 def test_parameterise_stays_on_the_segments_and_within_limits():

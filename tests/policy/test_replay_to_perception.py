@@ -20,9 +20,9 @@ from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
 
 from cassl.bag.writer import BagWriter  # noqa: E402
 from cassl.image_conversion import camera_info_msg, from_image_msg, to_image_msg  # noqa: E402
+from cassl.robot.description import CAMERA_FRAME  # noqa: E402
 from cassl_learner.controls import BINS, CONTROLS  # noqa: E402
 from cassl_sim import objects  # noqa: E402
-from cassl_sim.robot_description import CAMERA_FRAME  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"

@@ -8,9 +8,12 @@ import numpy as np
 import pybullet
 import pytest
 
-from cassl_sim import camera, grasp_pose, objects, trial
-from cassl_sim import robot_description as rd
-from cassl_sim.world import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, SimWorld
+from cassl.experiment.objects import object_splits
+from cassl.robot import description as rd
+from cassl.robot import grasp_pose
+from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, canonical_yaw
+from cassl_sim import camera, objects, trial
+from cassl_sim.world import SimWorld
 
 X, Y = 0.63, 0.0
 
@@ -114,7 +117,14 @@ def test_splits_are_fixed_and_disjoint():
     for object_id in s["set_a"] + s["set_c"]:
         spec = objects.get(object_id)
         assert objects.SIZE_RANGE[0] - 1e-9 <= max(spec.extents) <= objects.SIZE_RANGE[1] + 1e-9
-    assert objects.canonical_yaw("E") == pytest.approx(-math.pi / 2)
+    assert canonical_yaw("E") == pytest.approx(-math.pi / 2)
+
+
+def test_the_experiments_object_catalog_is_the_sims():
+    """config/objects.yaml, which the orchestrator plans from without the sim, lists exactly the sim's splits."""
+    catalog = object_splits()
+    assert {name: catalog[name] for name in objects.splits()} == objects.splits()
+    assert (catalog["A"], catalog["B"], catalog["C"]) == (catalog["set_a"], catalog["set_b"], catalog["set_c"])
 
 
 @pytest.fixture(scope="module")

@@ -15,9 +15,9 @@ from rclpy.action import ActionClient  # noqa: E402
 from sensor_msgs.msg import CameraInfo, Image, JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
+from cassl.robot import description as rd  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
-from cassl_sim import robot_description as rd  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim.yaml"
 
@@ -138,8 +138,9 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
 def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin_until):
     from geometry_msgs.msg import Pose
 
-    from cassl_sim import grasp_pose
-    from cassl_sim.world import TABLE_HEIGHT, SimWorld
+    from cassl.robot import grasp_pose
+    from cassl.robot.workcell import TABLE_HEIGHT
+    from cassl_sim.world import SimWorld
 
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
     pose = Pose()
@@ -191,8 +192,9 @@ def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, 
 
 def _box_grasp_joints():
     """Joint positions 12 cm above and at the table (h_G = 0) over a 5 cm box at (0.63, 0), hand down."""
-    from cassl_sim import grasp_pose
-    from cassl_sim.world import TABLE_HEIGHT, SimWorld
+    from cassl.robot import grasp_pose
+    from cassl.robot.workcell import TABLE_HEIGHT
+    from cassl_sim.world import SimWorld
 
     ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process
     try:

@@ -40,7 +40,7 @@ def experiment_plan(profile: Profile, splits: Callable[[], dict[str, Sequence[st
                     eval_stages: Sequence[int] = (0, 6)) -> list[PlannedTrial]:
     """Sensitivity batch, then each of the six stages, then each evaluation set for each model in eval_stages.
 
-    `splits()` maps split names to object ids (cassl_sim.objects.splits for the simulation).
+    `splits()` maps split names to object ids (cassl.experiment.objects.object_splits: config/objects.yaml).
     """
     objects = splits()
     for name in {profile.train_split, *(e.split for e in profile.evaluation)}:

@@ -38,6 +38,10 @@ from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionClient
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.sensors import Sensors
+from cassl.robot import description as rd
+from cassl.robot.camera import Intrinsics
+from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
+from cassl.robot.workcell import canonical_yaw, WORKSPACE
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.datasets import TrialRecord, record_from_message
@@ -47,11 +51,6 @@ from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm,
 from cassl_planner.chain import tcp_chain
 from cassl_planner.grasp import grasp_poses_at_pixel
 from cassl_planner.ik import ArmIK, line_waypoints
-from cassl_sim import robot_description as rd
-from cassl_sim.camera import Intrinsics
-from cassl_sim.objects import canonical_yaw
-from cassl_sim.trial import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
-from cassl_sim.world import WORKSPACE
 
 POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY,
                 "epsilon_greedy": GetGraspPolicy.Request.MODE_EPSILON_GREEDY, "random": GetGraspPolicy.Request.MODE_RANDOM}

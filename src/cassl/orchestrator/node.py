@@ -18,7 +18,6 @@ from __future__ import annotations
 import re
 import threading
 import traceback
-from collections.abc import Sequence
 from pathlib import Path
 
 from rclpy.node import Node
@@ -27,6 +26,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
 from cassl.experiment.methods import check_methods
+from cassl.experiment.objects import object_splits
 from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
@@ -39,17 +39,9 @@ from cassl.orchestrator.robots import RobotPool
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_msgs.msg import GraspTrial
-from cassl_sim.objects import splits
 
 TASKS = ("experiment", "collect", "evaluate", "study")
-SPLIT_NAMES = {"A": "set_a", "B": "set_b", "C": "set_c"}  # the profiles' names for the sim's test sets
 NAMESPACE = re.compile(r"^(/[A-Za-z][A-Za-z0-9_]*)*$")
-
-
-def object_splits() -> dict[str, Sequence[str]]:
-    """The sim's object splits under their own names and the profiles' (train, A, B, C)."""
-    sim = splits()
-    return {**sim, **{short: sim[name] for short, name in SPLIT_NAMES.items()}}
 
 
 class OrchestratorNode(Node):

@@ -30,10 +30,10 @@ from cassl.perception.background import ForegroundConfig
 from cassl.perception.detection import DetectionConfig
 from cassl.perception.geometry import Camera
 from cassl.perception.pipeline import Perception, draw
+from cassl.robot.description import camera_pose
 from cassl_msgs.msg import DetectedObject, DetectedObjects
 from cassl_msgs.srv import LearnBackground
 from cassl_planner.chain import quaternion_matrix
-from cassl_sim.robot_description import camera_pose
 
 PENDING_FRAMES = 10  # unmatched RGB or depth images kept while waiting for their partner
 RECENT_EXTRA = 3  # pairs kept beyond background_frames, for a learn request's `after`

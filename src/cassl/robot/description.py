@@ -1,14 +1,12 @@
-"""The simulated Fetch-like robot: joint names, limits, home pose and a generated URDF (ROS-free).
+"""The Fetch with a Robotiq-3-finger-like hand: joint names, limits, home pose and a generated URDF (ROS-free).
 
 Kinematics are Fetch's published joint origins and limits (base_link -> torso -> 7-DOF arm -> gripper_axis,
 plus the head camera frames); collision shapes are primitives. The torso and head joints are fixed at
-`TORSO_LIFT`, `HEAD_PAN`, `HEAD_TILT` (the sim drives only the arm and the gripper). The stock parallel
-gripper is replaced by a Robotiq-3-finger-like gripper mounted at `gripper_axis` (see gripper.py for its
-control model). The planner imports this module for its collision world and IK:
-
-    from cassl_sim.robot_description import ARM_JOINTS, ARM_LOWER, ARM_UPPER, ARM_VELOCITY, HOME, urdf
-
-and perception takes the fixed head camera's extrinsics from `camera_pose()`.
+`TORSO_LIFT`, `HEAD_PAN`, `HEAD_TILT` (the experiment moves only the arm and the hand). The stock parallel
+gripper is replaced by a Robotiq-3-finger-like hand mounted at `gripper_axis` (cassl.robot.hand: its modes;
+cassl_sim.gripper: the sim's control model of it). This is the robot, not the simulator: the sim builds its
+body from `urdf()`, the planner its collision world and IK, and perception takes the head camera's
+extrinsics from `camera_pose()` (on a real robot, from the robot's own description or parameters).
 """
 
 from __future__ import annotations

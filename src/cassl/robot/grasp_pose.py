@@ -1,6 +1,6 @@
 """From the paper's grasp controls to a gripper (TCP) pose in base_link (ROS-free; issue 4 reuses it).
 
-The TCP is `grasp_frame` (robot_description.TCP_OFFSET along the approach axis from gripper_link), about
+The TCP is `grasp_frame` (description.TCP_OFFSET along the approach axis from gripper_link), about
 where the fingertips meet once closed; the open fingertips reach TCP_TIP_REACH (1.5 cm) beyond it, so at
 h_G = 0 a vertical approach ends on the table (the approach is a guarded move that stops there).
 Tool axes: x = approach (out of the palm), y = closing direction (finger A towards B/C), z = spread axis.

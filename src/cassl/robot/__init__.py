@@ -1,0 +1,1 @@
+"""The robot without a simulator: what the sim, the planner, perception and the orchestrator share (ROS-free)."""
