@@ -534,6 +534,9 @@ class SimWorldNode(Node):
         return response
 
     def _place(self, request, response) -> None:
+        """Put exactly `object_ids` on the table (what was on it is removed), seeded by the request: a PLACE
+        sent again after a lost answer gives the same scene, not a second copy. A PLACE of no object
+        changes nothing (it answers with the scene)."""
         specs = [objects.get(object_id) for object_id in request.object_ids]
         if request.poses and len(request.poses) != len(specs):
             raise ValueError(f"{len(request.poses)} poses for {len(specs)} objects")
@@ -542,6 +545,8 @@ class SimWorldNode(Node):
                       pose.orientation.w]
             if not all(math.isfinite(v) for v in values) or abs(np.linalg.norm(values[2:]) - 1) > 1e-3:
                 raise ValueError("poses need finite positions and unit quaternions")
+        if specs:
+            self.world.clear_objects()
         self.world.rng = np.random.default_rng(request.seed)
         for k, spec in enumerate(specs):
             if request.poses:

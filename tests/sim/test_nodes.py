@@ -79,6 +79,10 @@ def _trajectory(points):
     return traj
 
 
+def _xyz(pose) -> list[float]:
+    return [pose.position.x, pose.position.y, pose.position.z]
+
+
 def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
 
@@ -90,6 +94,13 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
     placed = scene_call(command=SceneCommand.Request.PLACE, object_ids=["box_05x05x05"], seed=3)
     assert placed.success and placed.object_ids == ["box_05x05x05"]
     assert placed.poses[0].position.z == pytest.approx(0.725, abs=0.01)
+    again = scene_call(command=SceneCommand.Request.PLACE, object_ids=["box_05x05x05"], seed=3)  # a retried call
+    assert again.object_ids == ["box_05x05x05"]  # the same scene, no second box
+    # the same place, to micrometres (a settled body still creeps a few micrometres)
+    assert _xyz(again.poses[0]) == pytest.approx(_xyz(placed.poses[0]), abs=1e-4)
+    unchanged = scene_call(command=SceneCommand.Request.PLACE)  # placing nothing changes nothing
+    assert unchanged.object_ids == ["box_05x05x05"]
+    assert _xyz(unchanged.poses[0]) == pytest.approx(_xyz(again.poses[0]), abs=1e-4)
     bad_scene = scene_call(command=SceneCommand.Request.PLACE, object_ids=["no_such_object"])
     assert not bad_scene.success and "no_such_object" in bad_scene.message
 
