@@ -44,10 +44,9 @@ def test_topic_service_and_action_across_processes(peer, ros_node, spin_until):
     request = GetGraspPolicy.Request()
     request.object.bbox.x_offset, request.object.bbox.width = 100, 40
     request.object.bbox.y_offset, request.object.bbox.height = 50, 20
-    future = client.call_async(request)
-    assert spin_until(ros_node, future.done)
-    assert (future.result().patch_x, future.result().patch_y) == (120, 60)
-    assert future.result().controls.mode == GraspControls.MODE_WIDE
+    answer = spin_until.call(ros_node, client, request)  # idempotent: sent again if the first answer is lost
+    assert (answer.patch_x, answer.patch_y) == (120, 60)
+    assert answer.controls.mode == GraspControls.MODE_WIDE
 
     action = ActionClient(ros_node, GripperCommand, "/ipc/gripper")
     assert action.wait_for_server(timeout_sec=10)

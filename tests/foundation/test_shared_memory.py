@@ -70,8 +70,7 @@ def test_a_killed_nodes_segment_and_port_are_removed_and_a_living_nodes_keep_wor
         assert not killed_files & _shm()
         assert living_files <= _shm()
         assert client.wait_for_service(timeout_sec=10)
-        answer = client.call_async(GetGraspPolicy.Request())
-        assert spin_until(ros_node, answer.done, 20) and answer.result() is not None
+        assert spin_until.call(ros_node, client, GetGraspPolicy.Request(), 20) is not None
     finally:
         living.send_signal(signal.SIGINT)
         assert living.wait(10) == 0

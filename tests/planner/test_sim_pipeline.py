@@ -62,8 +62,8 @@ def test_detect_plan_and_execute_a_pre_grasp_in_the_sim(start_node, ros_node, sp
     assert arm.wait_for_server(timeout_sec=30)
     spin_until(ros_node, lambda: False, 1.0)
 
-    placed = _wait(ros_node, spin_until, scene.call_async(SceneCommand.Request(
-        command=SceneCommand.Request.PLACE, object_ids=["box_06x04x08"], seed=3)))
+    placed = spin_until.call(ros_node, scene, SceneCommand.Request(  # idempotent: sent again if unanswered
+        command=SceneCommand.Request.PLACE, object_ids=["box_06x04x08"], seed=3), 30)
     assert placed.success, placed.message
     detections.clear()
     assert spin_until(ros_node, lambda: len([m for m in detections if m.objects]) >= 2, 30), logs()
@@ -81,7 +81,7 @@ def test_detect_plan_and_execute_a_pre_grasp_in_the_sim(start_node, ros_node, sp
     p, o = request.goal_pose.pose.position, request.goal_pose.pose.orientation
     p.x, p.y, p.z = poses.pre_grasp.tolist()
     o.x, o.y, o.z, o.w = poses.quaternion
-    answer = _wait(ros_node, spin_until, plan.call_async(request))
+    answer = spin_until.call(ros_node, plan, request, 30)  # a seeded plan: the same answer if sent again
     assert answer.result == PlanArm.Request.RESULT_OK, answer.message
     done = _execute(ros_node, spin_until, arm, answer.trajectory)
     assert done.error_code == ExecuteTrajectory.Goal.ERROR_NONE, done.message

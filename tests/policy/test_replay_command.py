@@ -136,9 +136,7 @@ def test_replayed_frames_feed_the_policy_server(tmp_path, checkpoints, ros_env, 
     request = GetGraspPolicy.Request(mode=GetGraspPolicy.Request.MODE_GREEDY, image=got[RGB][-1][1], seed=1)
     request.object.bbox.x_offset, request.object.bbox.y_offset, request.object.bbox.width, \
         request.object.bbox.height = BOX
-    future = client.call_async(request)
-    assert spin_until(ros_node, future.done, 20)
-    answer = future.result()
+    answer = spin_until.call(ros_node, client, request, 20)  # greedy and seeded: idempotent
     assert answer.success, answer.message
     assert len(answer.probabilities) == 68 and answer.model_id.startswith("stage0.pt@stage0:")
     assert process.wait(15) == 0

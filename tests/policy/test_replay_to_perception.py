@@ -140,9 +140,7 @@ def test_replayed_sim_frames_feed_perception_and_the_policy_server(tmp_path, che
     image = frames[RGB][stamp_key(detection)]
     assert from_image_msg(image, "rgb8").shape == (480, 640, 3)
     request = GetGraspPolicy.Request(image=image, object=obj, mode=GetGraspPolicy.Request.MODE_GREEDY, seed=7)
-    future = client.call_async(request)
-    assert spin_until(ros_node, future.done, 20), logs()
-    answer = future.result()
+    answer = spin_until.call(ros_node, client, request, 20)  # greedy and seeded: idempotent
     assert answer.success, answer.message
     c = answer.controls
     values = (c.theta, c.alpha, c.beta, c.height, c.mode, c.force)

@@ -86,10 +86,8 @@ def _xyz(pose) -> list[float]:
 def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
 
-    def scene_call(**kw):
-        future = scene.call_async(SceneCommand.Request(**kw))
-        assert spin_until(ros_node, future.done, 20)
-        return future.result()
+    def scene_call(**kw):  # a scene command is idempotent: sent again if its answer is lost
+        return spin_until.call(ros_node, scene, SceneCommand.Request(**kw), 20)
 
     placed = scene_call(command=SceneCommand.Request.PLACE, object_ids=["box_05x05x05"], seed=3)
     assert placed.success and placed.object_ids == ["box_05x05x05"]
@@ -156,9 +154,8 @@ def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
     pose = Pose()
     pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
-    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE,
-                                                   object_ids=["box_05x05x05"], poses=[pose]))
-    assert spin_until(ros_node, future.done, 20) and future.result().success
+    assert spin_until.call(ros_node, scene, SceneCommand.Request(command=SceneCommand.Request.PLACE,
+                                                                 object_ids=["box_05x05x05"], poses=[pose]), 20).success
     top = TABLE_HEIGHT + 0.05
     ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process
     try:
@@ -175,8 +172,8 @@ def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin
     assert closed.contact and closed.held
     lift = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(1.0, q_up)])))
     assert lift.error_code == ExecuteTrajectory.Goal.ERROR_NONE, lift.message
-    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.CLEAR + 99))
-    assert spin_until(ros_node, future.done, 20) and not future.result().success  # unknown command
+    unknown = spin_until.call(ros_node, scene, SceneCommand.Request(command=SceneCommand.Request.CLEAR + 99), 20)
+    assert not unknown.success  # unknown command
     assert proc.poll() is None
 
 
@@ -193,8 +190,8 @@ def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, 
     scene = ros_node.create_client(SceneCommand, "/sim/scene")
     assert scene.wait_for_service(timeout_sec=40) and spin_until(ros_node, lambda: len(frames) >= 2, 40)
     empty = from_image_msg(frames[-1]).astype(int)
-    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=["rand_010"], seed=3))
-    assert spin_until(ros_node, future.done, 30) and future.result().success
+    place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=["rand_010"], seed=3)
+    assert spin_until.call(ros_node, scene, place, 30).success
     frames.clear()
     assert spin_until(ros_node, lambda: len(frames) >= 3, 40)
     changed = (np.abs(from_image_msg(frames[-1]).astype(int) - empty).sum(axis=-1) > 30).sum()
@@ -222,9 +219,8 @@ def _place_box(ros_node, spin_until, scene):
 
     pose = Pose()
     pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
-    future = scene.call_async(SceneCommand.Request(command=SceneCommand.Request.PLACE,
-                                                   object_ids=["box_05x05x05"], poses=[pose]))
-    assert spin_until(ros_node, future.done, 20) and future.result().success
+    place = SceneCommand.Request(command=SceneCommand.Request.PLACE, object_ids=["box_05x05x05"], poses=[pose])
+    assert spin_until.call(ros_node, scene, place, 20).success
 
 
 def test_fast_forwarded_guarded_approach_stops_on_the_box_and_pauses_the_camera(start_node, ros_node, spin_until):
