@@ -562,4 +562,6 @@ class SimWorldNode(Node):
             self.thread.join(timeout=5)
         with self.lock:
             self.world.close()
+        for server in (self.arm_server, self.gripper_server):  # rclpy's destroy_node leaves action servers alive,
+            server.destroy()  # and with them the DDS participant: its /dev/shm segments would outlive the process
         super().destroy_node()
