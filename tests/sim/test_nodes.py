@@ -145,17 +145,12 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
 
 
 def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin_until):
-    from geometry_msgs.msg import Pose
-
     from cassl.robot import grasp_pose
     from cassl.robot.workcell import TABLE_HEIGHT
     from cassl_sim.world import SimWorld
 
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
-    pose = Pose()
-    pose.position.x, pose.position.y, pose.orientation.w = 0.63, 0.0, 1.0
-    assert spin_until.call(ros_node, scene, SceneCommand.Request(command=SceneCommand.Request.PLACE,
-                                                                 object_ids=["box_05x05x05"], poses=[pose]), 20).success
+    _place_box(ros_node, spin_until, scene)
     top = TABLE_HEIGHT + 0.05
     ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process
     try:
@@ -215,6 +210,7 @@ def _box_grasp_joints():
 
 
 def _place_box(ros_node, spin_until, scene):
+    """The 5 cm box at (0.63, 0), square to base_link."""
     from geometry_msgs.msg import Pose
 
     pose = Pose()
