@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything CASSL needs, idempotently: Debian build/EGL packages when missing, .venv from
-# requirements.lock, cassl_msgs built with cmake from the ROS 2 wheels, and the cassl package itself.
+# requirements.lock, control_msgs and cassl_msgs built with cmake from the ROS 2 wheels, and the cassl package itself.
 # Each step is skipped when its inputs have not changed since it last succeeded (a no-op run takes ~1 s).
 set -euo pipefail
 
@@ -47,18 +47,24 @@ if ! fresh lock "$lock"; then
   stamp lock "$lock"
 fi
 
-# 4. cassl_msgs: rosidl code generation with cmake, installed into the venv's prefix.
-msgs="$(digest 'cassl_msgs/CMakeLists.txt cassl_msgs/package.xml cassl_msgs/msg/* cassl_msgs/srv/* cassl_msgs/action/*')$lock"
-if ! fresh msgs "$msgs"; then
-  say "building cassl_msgs"
-  build="$ROOT/build/cassl_msgs"
+# 4. The interface packages (control_msgs: the part of upstream's a Fetch speaks; cassl_msgs: the project's):
+#    rosidl code generation with cmake, installed into the venv's prefix.
+build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
+  local pkg="$1" name="$2" key
+  shift 2
+  key="$(digest "$pkg/CMakeLists.txt $pkg/package.xml ${*/%//*}")$lock"
+  fresh "$name" "$key" && return 0
+  say "building $pkg"
+  local build="$ROOT/build/$pkg"
   rm -rf "$build" && mkdir -p "$build"
-  (cd "$build" && AMENT_PREFIX_PATH="$VENV" cmake "$ROOT/cassl_msgs" -G Ninja -DCMAKE_PREFIX_PATH="$VENV" \
+  (cd "$build" && AMENT_PREFIX_PATH="$VENV" cmake "$ROOT/$pkg" -G Ninja -DCMAKE_PREFIX_PATH="$VENV" \
      -DCMAKE_INSTALL_PREFIX="$VENV" -DPython3_EXECUTABLE="$PY" -DBUILD_TESTING=OFF > cmake.log 2>&1 \
    && AMENT_PREFIX_PATH="$VENV" ninja install > ninja.log 2>&1) \
-    || { say "cassl_msgs build failed; see $build/cmake.log and $build/ninja.log"; tail -20 "$build"/*.log >&2; exit 1; }
-  stamp msgs "$msgs"
-fi
+    || { say "$pkg build failed; see $build/cmake.log and $build/ninja.log"; tail -20 "$build"/*.log >&2; exit 1; }
+  stamp "$name" "$key"
+}
+build_interfaces control_msgs control_msgs control_msgs/msg control_msgs/action
+build_interfaces cassl_msgs msgs cassl_msgs/msg cassl_msgs/srv cassl_msgs/action
 
 # 5. The cassl package (editable: the checkout is the installation), with its console script and node registry.
 pkg="$(digest pyproject.toml)$lock"

@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.16)
+project(control_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development NumPy)
+set(deps action_msgs builtin_interfaces geometry_msgs std_msgs trajectory_msgs)
+foreach(dep ${deps})
+  find_package(${dep} REQUIRED)
+endforeach()
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  msg/GripperCommand.msg msg/JointComponentTolerance.msg msg/JointTolerance.msg
+  action/FollowJointTrajectory.action action/GripperCommand.action
+  DEPENDENCIES ${deps}
+)
+
+# As in cassl_msgs: the wheels' *__rosidl_generator_py targets name the Python headers of the machine that
+# built them; point them at this machine's.
+foreach(dep ${deps} unique_identifier_msgs service_msgs)
+  if(TARGET ${dep}::${dep}__rosidl_generator_py)
+    set_target_properties(${dep}::${dep}__rosidl_generator_py PROPERTIES
+      INTERFACE_INCLUDE_DIRECTORIES "${Python3_INCLUDE_DIRS};${Python3_NumPy_INCLUDE_DIRS}")
+  endif()
+endforeach()
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
