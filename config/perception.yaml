@@ -5,6 +5,7 @@
     learn_on_start: true       # learn from the first frames; else only on perception/learn_background
     learn_timeout: 10.0        # s the learn_background service waits for its frames
     publish_debug: true        # perception/debug_image (rgb8) with the detections drawn
+    frame_queue: 30            # RGB and depth images queued a stream (2 s at 15 Hz) while the node is busy
     camera_position: [0.0]     # [x, y, z] of head_camera_rgb_optical_frame in base_link; [0.0]: robot model
     camera_orientation: [0.0]  # [x, y, z, w]; [0.0]: robot model
     # foreground (background.py)

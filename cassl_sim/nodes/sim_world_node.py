@@ -25,6 +25,7 @@ import math
 import queue
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from geometry_msgs.msg import Pose
@@ -41,6 +42,7 @@ from cassl.robot import description as rd
 from cassl.robot.hand import validate_command
 from cassl.ros_time import time_msg, to_seconds
 from cassl.image_conversion import camera_info_msg, to_image_msg
+from control_msgs.action import FollowJointTrajectory
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
@@ -55,7 +57,21 @@ TRACKING_TOLERANCE = 0.05  # rad
 VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit
 FEEDBACK_PERIOD = 0.05  # s (wall) between action feedback messages
 KINEMATIC_RESOLUTION = 0.02  # rad (L2 in joint space) between the checks of a kinematic free-space motion
+CAMERA_QUEUE = 30  # frames a camera publisher keeps for a reliable reader that fell behind (2 s at 15 Hz)
 IDLE_WAKE = 0.05  # s (wall): longest sleep of the paused simulation thread between its streams
+
+
+DONE, CANCELED, INVALID_JOINTS, INVALID, COLLISION, TRACKING = (
+    "done", "canceled", "invalid joints", "invalid", "collision", "tracking")
+
+
+@dataclass
+class ArmOutcome:
+    """How an arm motion ended: its kind (DONE, CANCELED, INVALID_JOINTS, INVALID, COLLISION, TRACKING), a
+    readable message, and whether the hand touched something on the way."""
+    kind: str
+    message: str
+    contact: bool = False
 
 
 class Schedule:
@@ -131,16 +147,19 @@ class SimWorldNode(Node):
         self.wake = threading.Event()  # a paused simulation thread has work: a sim call or a goal
         self.scene_changed = False  # objects were placed: the camera's schedule restarts (simulation thread)
         self.noise_seed, self.frame_index = self.seed, 0  # frame k after a scene command: noise from (seed, k)
-        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        qos = QoSProfile(depth=CAMERA_QUEUE, reliability=ReliabilityPolicy.RELIABLE)
         self.rgb_pub = self.create_publisher(Image, "head_camera/rgb/image_raw", qos)
         self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
         self.info_pub = self.create_publisher(CameraInfo, "head_camera/rgb/camera_info", qos)
         self.joint_pub = self.create_publisher(JointState, "joint_states", 10)
         self.clock_pub = self.create_publisher(Clock, "clock", 10)
         group = ReentrantCallbackGroup()
-        self.arm_server = ActionServer(self, ExecuteTrajectory, "arm_controller/follow_joint_trajectory",
-                                       self._execute_trajectory, goal_callback=self._arm_goal,
+        self.arm_server = ActionServer(self, FollowJointTrajectory, "arm_controller/follow_joint_trajectory",
+                                       self._follow_joint_trajectory, goal_callback=self._arm_goal,
                                        cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+        self.guarded_server = ActionServer(self, ExecuteTrajectory, "guarded_move", self._guarded_move,
+                                           goal_callback=self._arm_goal,
+                                           cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
         self.gripper_server = ActionServer(self, GripperCommand, "gripper_controller/command", self._execute_gripper,
                                            goal_callback=self._gripper_goal, callback_group=group)
         self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
@@ -300,30 +319,91 @@ class SimWorldNode(Node):
     def _arm_goal(self, _goal) -> GoalResponse:
         return GoalResponse.REJECT if self.busy_arm else GoalResponse.ACCEPT
 
-    def _execute_trajectory(self, handle):
-        goal = handle.request
-        result = ExecuteTrajectory.Result()
-        error, spec = validate_trajectory(goal.trajectory.joint_names, goal.trajectory.points)
-        if error:
-            result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
-            result.final_state = self._joint_state_msg()
+    def _follow_joint_trajectory(self, handle):
+        """control_msgs/FollowJointTrajectory, as a Fetch's arm_controller: INVALID_JOINTS, INVALID_GOAL,
+        PATH_TOLERANCE_VIOLATED when the arm hits something, GOAL_TOLERANCE_VIOLATED when it ends off its last
+        point (goal_tolerance positions, or TRACKING_TOLERANCE), else SUCCESSFUL."""
+        goal, result = handle.request, FollowJointTrajectory.Result()
+        codes = FollowJointTrajectory.Result
+        tolerances = {t.name: t.position for t in goal.goal_tolerance if t.position > 0}
+        unknown = [t.name for t in [*goal.path_tolerance, *goal.goal_tolerance] if t.name not in rd.ARM_JOINTS]
+        if goal.multi_dof_trajectory.points or goal.multi_dof_trajectory.joint_names:
+            outcome = ArmOutcome(INVALID, "this arm has no multi-DOF joints: multi_dof_trajectory must be empty")
+        elif unknown:
+            outcome = ArmOutcome(INVALID_JOINTS, f"tolerances for unknown joints {unknown}")
+        else:
+            goal_tolerance = [tolerances.get(j, TRACKING_TOLERANCE) for j in rd.ARM_JOINTS]
+            feedback = FollowJointTrajectory.Feedback(joint_names=list(rd.ARM_JOINTS))
+
+            def report(now: float, _progress: float, desired: np.ndarray, actual: np.ndarray) -> None:
+                feedback.header.stamp = time_msg(now)
+                feedback.desired.positions, feedback.actual.positions = desired.tolist(), actual.tolist()
+                feedback.error.positions = (desired - actual).tolist()
+                handle.publish_feedback(feedback)
+
+            outcome = self._run_arm(handle, goal.trajectory, False, goal_tolerance, report)
+        result.error_code = {DONE: codes.SUCCESSFUL, INVALID_JOINTS: codes.INVALID_JOINTS, INVALID: codes.INVALID_GOAL,
+                             COLLISION: codes.PATH_TOLERANCE_VIOLATED, TRACKING: codes.GOAL_TOLERANCE_VIOLATED,
+                             CANCELED: codes.SUCCESSFUL}[outcome.kind]
+        result.error_string = outcome.message
+        return self._finish(handle, outcome, result)
+
+    def _guarded_move(self, handle):
+        """cassl_msgs/ExecuteTrajectory: a trajectory that, with stop_on_contact, stops on the physics step the
+        hand touches the table or presses on an object; the result says what the hand touches."""
+        goal, result = handle.request, ExecuteTrajectory.Result()
+        feedback = ExecuteTrajectory.Feedback()
+
+        def report(_now: float, progress: float, _desired: np.ndarray, _actual: np.ndarray) -> None:
+            feedback.progress = progress
+            handle.publish_feedback(feedback)
+
+        outcome = self._run_arm(handle, goal.trajectory, goal.stop_on_contact, [TRACKING_TOLERANCE] * 7, report)
+        code = ExecuteTrajectory.Goal
+        result.error_code = {DONE: code.ERROR_NONE, INVALID_JOINTS: code.ERROR_INVALID_TRAJECTORY,
+                             INVALID: code.ERROR_INVALID_TRAJECTORY, COLLISION: code.ERROR_COLLISION,
+                             TRACKING: code.ERROR_TRACKING, CANCELED: code.ERROR_NONE}[outcome.kind]
+        result.message, result.contact = outcome.message, outcome.contact
+        result.final_state = self._joint_state_msg()
+        with self.lock:
+            result.touched = self.world.hand_touches()
+        return self._finish(handle, outcome, result)
+
+    @staticmethod
+    def _finish(handle, outcome: ArmOutcome, result):
+        if outcome.kind == CANCELED:
+            handle.canceled()
+        elif outcome.kind == DONE:
+            handle.succeed()
+        else:
             handle.abort()
-            return result
+        return result
+
+    def _run_arm(self, handle, trajectory, stop_on_contact: bool, goal_tolerance: list[float],
+                 report) -> ArmOutcome:
+        """Check and follow a JointTrajectory (the one motion both arm actions share); `report(sim time,
+        fraction done, desired and actual positions)` publishes feedback every FEEDBACK_PERIOD s of wall time."""
+        if sorted(trajectory.joint_names) != sorted(rd.ARM_JOINTS):
+            return ArmOutcome(INVALID_JOINTS, f"joint_names must be the 7 arm joints {list(rd.ARM_JOINTS)}, "
+                                              f"got {list(trajectory.joint_names)}")
+        error, spec = validate_trajectory(trajectory.joint_names, trajectory.points)
+        if error:
+            return ArmOutcome(INVALID, error)
         with self.lock:
             times, positions = spec
             if times[0] > 0:
                 times, positions = [0.0] + times, [self.world.arm_positions()] + positions
             path = JointPath(times, positions)
             error = self._speed_error(path) or self._start_error(path)
-            kinematic = (not error and self.kinematic_free_space and not goal.stop_on_contact
+            kinematic = (not error and self.kinematic_free_space and not stop_on_contact
                          and self.world.gripper.is_open() and not self.world.hand_touches())
         if error:
-            result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, error
-            result.final_state = self._joint_state_msg()
-            handle.abort()
-            return result
+            return ArmOutcome(INVALID, error)
         if kinematic:
-            return self._follow_kinematic(handle, path, result)
+            touched = self._on_sim_thread(lambda: self.world.move_kinematic(path, KINEMATIC_RESOLUTION))
+            if touched:
+                return ArmOutcome(COLLISION, f"arm hit something (the {touched}, kinematic free-space motion)")
+            return ArmOutcome(DONE, "done (kinematic free-space motion)")
         self.busy_arm = True
         try:
             with self.lock:
@@ -339,8 +419,8 @@ class SimWorldNode(Node):
                     state["status"] = "arm hit something"
                 elif touches:
                     state["contact"] = True
-                    if goal.stop_on_contact and (any(body == self.world.table for _, body, _ in touches)
-                                                 or sum(f for _, _, f in touches) > APPROACH_STOP_FORCE):
+                    if stop_on_contact and (any(body == self.world.table for _, body, _ in touches)
+                                            or sum(f for _, _, f in touches) > APPROACH_STOP_FORCE):
                         state["status"] = "stopped on contact"
                 if canceled.is_set():
                     state["status"] = "canceled"
@@ -349,58 +429,34 @@ class SimWorldNode(Node):
                     return True
                 return self.world.path_done()
 
-            feedback = ExecuteTrajectory.Feedback()
-
-            def report() -> None:
+            def on_feedback() -> None:
                 if handle.is_cancel_requested:
                     canceled.set()
-                feedback.progress = min(1.0, (self.world.time - start) / max(path.duration, 1e-9))
-                handle.publish_feedback(feedback)
+                with self.lock:
+                    now, actual = self.world.time, np.array(self.world.arm_positions())
+                elapsed = now - start
+                report(now, min(1.0, elapsed / max(path.duration, 1e-9)), path.sample(elapsed)[0], actual)
 
-            self._until(moving_on, report)
+            self._until(moving_on, on_feedback)
             contact, status = state["contact"], state["status"]
+            if status == "canceled":
+                return ArmOutcome(CANCELED, "canceled", contact)
+            if status == "arm hit something":
+                return ArmOutcome(COLLISION, status, contact)
             if not status:
                 end = self.world.steps + round(SETTLE_TIME / TIMESTEP)
-                target = np.array(positions[-1])
+                target, tolerance = np.array(positions[-1]), np.array(goal_tolerance)
                 self._until(lambda: self.world.steps >= end or
-                            np.max(np.abs(np.array(self.world.arm_positions()) - target)) < TRACKING_TOLERANCE / 5)
+                            np.all(np.abs(np.array(self.world.arm_positions()) - target) < tolerance / 5))
                 with self.lock:
-                    err = float(np.max(np.abs(np.array(self.world.arm_positions()) - target)))
-                if err > TRACKING_TOLERANCE:
-                    status = f"final position off by {err:.3f} rad"
-            result.contact = contact
-            result.final_state = self._joint_state_msg()
-            with self.lock:
-                result.touched = self.world.hand_touches()
-            if status == "canceled":
-                result.message = "canceled"
-                handle.canceled()
-            elif status == "arm hit something":
-                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_COLLISION, status
-                handle.abort()
-            elif status.startswith("final position"):
-                result.error_code, result.message = ExecuteTrajectory.Goal.ERROR_TRACKING, status
-                handle.abort()
-            else:
-                result.message = status or "done"
-                handle.succeed()
-            return result
+                    off = np.abs(np.array(self.world.arm_positions()) - target)
+                if np.any(off > tolerance):
+                    j = int(np.argmax(off - tolerance))
+                    return ArmOutcome(TRACKING, f"final position off by {off[j]:.3f} rad on {rd.ARM_JOINTS[j]}",
+                                      contact)
+            return ArmOutcome(DONE, status or "done", contact)
         finally:
             self.busy_arm = False
-
-    def _follow_kinematic(self, handle, path: JointPath, result):
-        """A free-space trajectory followed without dynamics (on the simulation thread): ERROR_COLLISION,
-        stopped at the last free configuration, when a link would touch the table or an object."""
-        touched = self._on_sim_thread(lambda: self.world.move_kinematic(path, KINEMATIC_RESOLUTION))
-        result.final_state = self._joint_state_msg()
-        if touched:
-            result.error_code = ExecuteTrajectory.Goal.ERROR_COLLISION
-            result.message = f"arm hit something (the {touched}, kinematic free-space motion)"
-            handle.abort()
-        else:
-            result.message = "done (kinematic free-space motion)"
-            handle.succeed()
-        return result
 
     def _start_error(self, path: JointPath) -> str:
         """A path must start where the arm is (within the tracking tolerance), as a real controller checks."""
@@ -562,6 +618,8 @@ class SimWorldNode(Node):
             self.thread.join(timeout=5)
         with self.lock:
             self.world.close()
-        for server in (self.arm_server, self.gripper_server):  # rclpy's destroy_node leaves action servers alive,
-            server.destroy()  # and with them the DDS participant: its /dev/shm segments would outlive the process
+        # rclpy's destroy_node leaves action servers alive, and with them the DDS participant: its /dev/shm
+        # segments would outlive the process
+        for server in (self.arm_server, self.guarded_server, self.gripper_server):
+            server.destroy()
         super().destroy_node()

@@ -14,6 +14,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
+from control_msgs.action import FollowJointTrajectory  # noqa: E402
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
 from geometry_msgs.msg import Pose  # noqa: E402
@@ -53,7 +54,8 @@ class FakeGraph:
         self.joints.start()
         self.answer = {"scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
                        "get_grasp": self.policy, "load": lambda r: LoadPolicy.Response(success=True),
-                       "plan": self.plan, "arm": self.arm, "gripper": self.gripper}
+                       "plan": self.plan, "arm": self.arm, "guarded_move": self.guarded_move,
+                       "gripper": self.gripper}
 
     def _joint_states(self) -> None:
         """Joint states at 20 Hz and a camera frame a second, as the drivers publish them."""
@@ -72,7 +74,8 @@ class FakeGraph:
         return self.answer[name](request)
 
     def action(self, client, goal, timeout=None):
-        name = "arm" if "arm_controller" in client._action_name else "gripper"
+        name = client._action_name.split("/")[-1 if "guarded_move" in client._action_name else -2]
+        name = {"arm_controller": "arm", "gripper_controller": "gripper"}.get(name, name)
         self.calls.append(name)
         return self.answer[name](goal)
 
@@ -114,7 +117,11 @@ class FakeGraph:
         return PlanArm.Response(result=PlanArm.Request.RESULT_OK,
                                 trajectory=JointTrajectory(joint_names=list(rd.ARM_JOINTS), points=points))
 
-    def arm(self, goal):
+    def arm(self, goal):  # control_msgs/FollowJointTrajectory
+        self.q = np.array(goal.trajectory.points[-1].positions)
+        return FollowJointTrajectory.Result(error_code=FollowJointTrajectory.Result.SUCCESSFUL)
+
+    def guarded_move(self, goal):
         self.q = np.array(goal.trajectory.points[-1].positions)
         final = JointState(name=list(rd.ARM_JOINTS), position=list(goal.trajectory.points[-1].positions))
         return ExecuteTrajectory.Result(error_code=ExecuteTrajectory.Goal.ERROR_NONE, final_state=final)
@@ -190,26 +197,41 @@ def test_a_plan_out_of_time_is_asked_again_with_the_replan_budget(graph):
     assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS and budgets == [0.0, 5.0]
 
 
-@pytest.mark.parametrize("code, which, outcome", [
-    (ExecuteTrajectory.Goal.ERROR_COLLISION, 0, GraspTrial.OUTCOME_COLLISION),  # to the pre-grasp
-    (ExecuteTrajectory.Goal.ERROR_COLLISION, 1, GraspTrial.OUTCOME_COLLISION),  # on approach
-    (ExecuteTrajectory.Goal.ERROR_TRACKING, 0, GraspTrial.OUTCOME_ERROR),  # a transit may not end blocked
-    (ExecuteTrajectory.Goal.ERROR_TRACKING, 1, GraspTrial.OUTCOME_SUCCESS),  # the approach may (on contact)
-    (ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, 1, GraspTrial.OUTCOME_ERROR),
-])
-def test_arm_errors_map_to_outcomes(graph, code, which, outcome):
-    fake = graph[1]
-    good, moves = fake.arm, []
+FJT, GUARDED = FollowJointTrajectory.Result, ExecuteTrajectory.Goal
 
-    def arm(goal):
+
+@pytest.mark.parametrize("action, which, code, outcome", [
+    ("arm", 0, FJT.PATH_TOLERANCE_VIOLATED, GraspTrial.OUTCOME_COLLISION),  # to the pre-grasp
+    ("guarded_move", 0, GUARDED.ERROR_COLLISION, GraspTrial.OUTCOME_COLLISION),  # on approach
+    ("arm", 0, FJT.GOAL_TOLERANCE_VIOLATED, GraspTrial.OUTCOME_ERROR),  # a transit may not end blocked
+    ("guarded_move", 0, GUARDED.ERROR_TRACKING, GraspTrial.OUTCOME_SUCCESS),  # the approach may (on contact)
+    ("arm", 1, FJT.GOAL_TOLERANCE_VIOLATED, GraspTrial.OUTCOME_SUCCESS),  # and the lift (under a load)
+    ("guarded_move", 0, GUARDED.ERROR_INVALID_TRAJECTORY, GraspTrial.OUTCOME_ERROR),
+    ("arm", 0, FJT.INVALID_JOINTS, GraspTrial.OUTCOME_ERROR),
+    ("arm", 1, FJT.INVALID_GOAL, GraspTrial.OUTCOME_ERROR),
+    ("arm", 1, FJT.OLD_HEADER_TIMESTAMP, GraspTrial.OUTCOME_ERROR),
+])
+def test_arm_errors_map_to_outcomes(graph, action, which, code, outcome):
+    """The `which`-th goal of one arm action (FollowJointTrajectory: to the pre-grasp, the lift; guarded_move:
+    the approach) ends with `code`."""
+    fake = graph[1]
+    good, moves = fake.answer[action], []
+
+    def scripted(goal):
         moves.append(goal)
         result = good(goal)
         if len(moves) == which + 1:
-            result.error_code, result.message = code, "scripted"
+            result.error_code = code
+            if action == "arm":
+                result.error_string = "scripted"
+            else:
+                result.message = "scripted"
         return result
 
-    fake.answer["arm"] = arm
-    assert run(graph).outcome == outcome
+    fake.answer[action] = scripted
+    msg = run(graph)
+    assert msg.outcome == outcome, msg.failure_detail
+    assert len(moves) > which
 
 
 def test_closing_on_nothing_is_a_miss(graph):

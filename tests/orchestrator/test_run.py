@@ -230,23 +230,32 @@ def test_two_robots_killed_and_resumed_record_every_trial_once_as_one_robot_did(
     one = {m.trial_id: m for m in _records(closed_bags(one_robot_dir / "bags")) if m.phase == SENSITIVITY}
     assert {m.robot for m in one.values()} == {""}
     for m in two:
-        assert _same(m, one[m.trial_id]), (m.trial_id, m.failure_detail)
+        assert _same(m, one[m.trial_id]), (m.trial_id, _differences(m, one[m.trial_id]))
 
 
 def _same(a, b) -> bool:
     """Whether two records of a trial saw and did the same: the same object, detection box, patch, controls,
     outcome (and the judge's rise for a slip); heights and the grasp pose equal to 10 micrometres (a
     respawned perception's table fit can differ in the seventh digit)."""
-    def exact(m) -> tuple:
+    return not _differences(a, b)
+
+
+def _differences(a, b) -> list[str]:
+    """What differs between two records of a trial (see _same), as 'field: a != b'."""
+    def exact(m) -> dict:
         box, c = m.detection.bbox, m.controls
-        return (m.object_id, box.x_offset, box.y_offset, box.width, box.height, m.patch_x, m.patch_y, c.theta,
-                c.alpha, c.beta, c.height, c.mode, c.force, m.outcome, m.failure_detail if m.outcome == 2 else "")
+        return {"object": m.object_id, "bbox": (box.x_offset, box.y_offset, box.width, box.height),
+                "patch": (m.patch_x, m.patch_y), "controls": (c.theta, c.alpha, c.beta, c.height, c.mode, c.force),
+                "outcome": m.outcome, "slip": m.failure_detail if m.outcome == 2 else ""}
 
-    def metric(m) -> list[float]:
+    def metric(m) -> dict:
         g = m.grasp_pose.position
-        return [m.detection.height_pc, m.detection.table_height, g.x, g.y, g.z]
+        return {"height_pc": m.detection.height_pc, "table_height": m.detection.table_height,
+                "grasp": np.array([g.x, g.y, g.z])}
 
-    return exact(a) == exact(b) and bool(np.allclose(metric(a), metric(b), rtol=0, atol=1e-5))
+    ea, eb, ma, mb = exact(a), exact(b), metric(a), metric(b)
+    return ([f"{k}: {ea[k]} != {eb[k]}" for k in ea if ea[k] != eb[k]] +
+            [f"{k}: {ma[k]} != {mb[k]}" for k in ma if not np.allclose(ma[k], mb[k], rtol=0, atol=1e-5)])
 
 
 FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator",
@@ -290,7 +299,8 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == SENSITIVITY}
     batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == SENSITIVITY]
     assert len(batch) == len(undisturbed)
-    differ = [m.trial_id for m in batch if not _same(m, undisturbed[m.trial_id])]
+    differ = {(m.trial_id, m.robot): _differences(m, undisturbed[m.trial_id]) for m in batch
+              if not _same(m, undisturbed[m.trial_id])}
     assert not differ, (differ, faults.killed)
     indices = json.loads((folder / "seed_0" / "indices.json").read_text())
     assert indices["trials"] == json.loads((run_dir / "indices.json").read_text())["trials"]

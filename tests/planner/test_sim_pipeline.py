@@ -1,11 +1,12 @@
 """Perception, planner and the simulated robot together over DDS: the sim's camera feeds perception, a
-placed object is detected, a pre-grasp over it is planned around it and executed by the sim's arm, and
-the straight approach (IK waypoints) runs as a guarded move."""
+placed object is detected, a pre-grasp over it is planned around it and executed by the sim's arm
+(control_msgs/FollowJointTrajectory), and the straight approach (IK waypoints) runs as a guarded move."""
 
 from pathlib import Path
 
 import numpy as np
 from cassl_msgs.action import ExecuteTrajectory
+from control_msgs.action import FollowJointTrajectory
 from cassl_msgs.msg import DetectedObjects
 from cassl_msgs.srv import PlanArm, SceneCommand
 from rclpy.action import ActionClient
@@ -27,9 +28,8 @@ def _wait(node, spin_until, future, timeout=30.0):
     return future.result()
 
 
-def _execute(node, spin_until, arm, trajectory, stop_on_contact=False):
-    handle = _wait(node, spin_until, arm.send_goal_async(ExecuteTrajectory.Goal(trajectory=trajectory,
-                                                                                stop_on_contact=stop_on_contact)))
+def _execute(node, spin_until, client, goal):
+    handle = _wait(node, spin_until, client.send_goal_async(goal))
     assert handle.accepted
     return _wait(node, spin_until, handle.get_result_async(), 60).result
 
@@ -54,12 +54,13 @@ def test_detect_plan_and_execute_a_pre_grasp_in_the_sim(start_node, ros_node, sp
     ros_node.create_subscription(JointState, "/joint_states", joints.append, 10)
     scene = ros_node.create_client(SceneCommand, "/sim/scene")
     plan = ros_node.create_client(PlanArm, "/planner/plan")
-    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    arm = ActionClient(ros_node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
+    guarded = ActionClient(ros_node, ExecuteTrajectory, "/guarded_move")
     logs = lambda: "\n".join(start_node.output(p) for p in (sim, perception, planner))  # noqa: E731
     assert spin_until(ros_node, lambda: len(detections) > 0, 60), logs()  # background learned, frames flow
     assert all(not m.objects for m in detections), "false detection on the empty table"
     assert spin_until(ros_node, lambda: scene.service_is_ready() and plan.service_is_ready(), 30)
-    assert arm.wait_for_server(timeout_sec=30)
+    assert arm.wait_for_server(timeout_sec=30) and guarded.wait_for_server(timeout_sec=10)
     spin_until(ros_node, lambda: False, 1.0)
 
     placed = spin_until.call(ros_node, scene, SceneCommand.Request(  # idempotent: sent again if unanswered
@@ -83,13 +84,15 @@ def test_detect_plan_and_execute_a_pre_grasp_in_the_sim(start_node, ros_node, sp
     o.x, o.y, o.z, o.w = poses.quaternion
     answer = spin_until.call(ros_node, plan, request, 30)  # a seeded plan: the same answer if sent again
     assert answer.result == PlanArm.Request.RESULT_OK, answer.message
-    done = _execute(ros_node, spin_until, arm, answer.trajectory)
-    assert done.error_code == ExecuteTrajectory.Goal.ERROR_NONE, done.message
-    q_pre = np.array([done.final_state.position[list(done.final_state.name).index(j)] for j in rd.ARM_JOINTS])
+    done = _execute(ros_node, spin_until, arm, FollowJointTrajectory.Goal(trajectory=answer.trajectory))
+    assert done.error_code == FollowJointTrajectory.Result.SUCCESSFUL, done.error_string
+    seen = len(joints)
+    assert spin_until(ros_node, lambda: len(joints) > seen + 1, 10)  # joint states published after the result
+    q_pre = np.array([joints[-1].position[list(joints[-1].name).index(j)] for j in rd.ARM_JOINTS])
     assert np.allclose(q_pre, answer.trajectory.points[-1].positions, atol=0.05)
 
     motions = grasp_motions(ArmIK(), poses, answer.trajectory.points[-1].positions)
     assert motions is not None
     approach = _trajectory(*parameterise(motions[0], rd.ARM_VELOCITY, [1.0] * 7, velocity_scale=0.2))
-    done = _execute(ros_node, spin_until, arm, approach, stop_on_contact=True)
+    done = _execute(ros_node, spin_until, guarded, ExecuteTrajectory.Goal(trajectory=approach, stop_on_contact=True))
     assert done.error_code == ExecuteTrajectory.Goal.ERROR_NONE, done.message

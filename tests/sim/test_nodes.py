@@ -17,6 +17,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 
 from cassl.robot import description as rd  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
+from control_msgs.action import FollowJointTrajectory  # noqa: E402
+from control_msgs.msg import JointTolerance  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim.yaml"
@@ -27,9 +29,10 @@ def start_sim(start_node, **params) -> subprocess.Popen:
 
 
 def start_sim_with_clients(start_node, ros_node):
-    """The sim (3x real time) and ready clients of its arm and gripper actions and scene service."""
+    """The sim (3x real time) and ready clients of its arm (control_msgs/FollowJointTrajectory) and gripper
+    actions and scene service."""
     proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
-    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    arm = ActionClient(ros_node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
     hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
     scene = ros_node.create_client(SceneCommand, "/sim/scene")
     assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
@@ -79,6 +82,20 @@ def _trajectory(points):
     return traj
 
 
+FJT = FollowJointTrajectory.Result
+
+
+def _arm_now(node, spin_until) -> list[float]:
+    """The arm's joint positions in /joint_states published from now on."""
+    states: list[JointState] = []
+    sub = node.create_subscription(JointState, "/joint_states", states.append, 10)
+    try:
+        assert spin_until(node, lambda: len(states) >= 2, 10)
+    finally:
+        node.destroy_subscription(sub)
+    return [states[-1].position[list(states[-1].name).index(j)] for j in rd.ARM_JOINTS]
+
+
 def _xyz(pose) -> list[float]:
     return [pose.position.x, pose.position.y, pose.position.z]
 
@@ -105,25 +122,47 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
     home = list(rd.HOME)
     moved = list(home)
     moved[0] += 0.3
-    ok = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(0.5, home),
-                                                                                                (1.5, moved)])))
-    assert ok.error_code == ExecuteTrajectory.Goal.ERROR_NONE, ok.message
-    assert list(ok.final_state.position)[0] == pytest.approx(moved[0], abs=0.05)
+    feedback = []
+    future = arm.send_goal_async(FollowJointTrajectory.Goal(trajectory=_trajectory([(0.5, home), (1.5, moved)])),
+                                 feedback_callback=lambda m: feedback.append(m.feedback))
+    assert spin_until(ros_node, future.done, 30) and future.result().accepted
+    done = future.result().get_result_async()
+    assert spin_until(ros_node, done.done, 30)
+    ok = done.result().result
+    assert ok.error_code == FJT.SUCCESSFUL, ok.error_string
+    assert _arm_now(ros_node, spin_until)[0] == pytest.approx(moved[0], abs=0.05)
+    assert feedback and list(feedback[-1].joint_names) == list(rd.ARM_JOINTS)
+    assert len(feedback[-1].desired.positions) == 7 and len(feedback[-1].error.positions) == 7
 
     beyond = list(home)
     beyond[1] = rd.ARM_UPPER[1] + 0.2
     nan = list(home)
     nan[3] = math.nan
-    bad_goals = {
-        "beyond its limits": _trajectory([(1.0, beyond)]),
-        "non-finite": _trajectory([(1.0, nan)]),
-        "does not increase": _trajectory([(1.0, home), (1.0, moved)]),
-        "timestamps too close": _trajectory([(0.01, home)]),  # the arm is at `moved`: 0.3 rad in 10 ms
-    }
-    for expected, traj in bad_goals.items():
-        res = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=traj))
-        assert res.error_code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, expected
-        assert expected in res.message
+    unknown = _trajectory([(1.0, home)])
+    unknown.joint_names[2] = "elbow_joint"
+    multi_dof = FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, moved)]))
+    multi_dof.multi_dof_trajectory.joint_names = ["base"]
+    bad_tolerance = FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, moved)]),
+                                               goal_tolerance=[JointTolerance(name="elbow_joint", position=0.1)])
+    bad_goals = [
+        ("beyond its limits", FJT.INVALID_GOAL, FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, beyond)]))),
+        ("non-finite", FJT.INVALID_GOAL, FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, nan)]))),
+        ("does not increase", FJT.INVALID_GOAL,
+         FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, home), (1.0, moved)]))),
+        ("timestamps too close", FJT.INVALID_GOAL,  # the arm is at `moved`: 0.3 rad in 10 ms
+         FollowJointTrajectory.Goal(trajectory=_trajectory([(0.01, home)]))),
+        ("joint_names must be the 7 arm joints", FJT.INVALID_JOINTS, FollowJointTrajectory.Goal(trajectory=unknown)),
+        ("multi_dof_trajectory must be empty", FJT.INVALID_GOAL, multi_dof),
+        ("unknown joints ['elbow_joint']", FJT.INVALID_JOINTS, bad_tolerance),
+    ]
+    for expected, code, goal in bad_goals:
+        res = _call_action(ros_node, spin_until, arm, goal)
+        assert (res.error_code, expected in res.error_string) == (code, True), (expected, res.error_string)
+    guarded = ActionClient(ros_node, ExecuteTrajectory, "/guarded_move")
+    assert guarded.wait_for_server(timeout_sec=10)
+    res = _call_action(ros_node, spin_until, guarded, ExecuteTrajectory.Goal(trajectory=_trajectory([(1.0, nan)]),
+                                                                             stop_on_contact=True))
+    assert res.error_code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY and "non-finite" in res.message
 
     for goal, expected in ((GripperCommand.Goal(command=1, mode=1, force=200.0), "force"),
                            (GripperCommand.Goal(command=1, mode=7, force=30.0), "unknown mode"),
@@ -161,12 +200,12 @@ def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin
     finally:
         ik_world.close()
     approach = _trajectory([(2.5, q_pre), (3.5, q_goal)])
-    res = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=approach))
-    assert res.error_code == ExecuteTrajectory.Goal.ERROR_NONE, res.message
+    res = _call_action(ros_node, spin_until, arm, FollowJointTrajectory.Goal(trajectory=approach))
+    assert res.error_code == FJT.SUCCESSFUL, res.error_string
     closed = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=1, mode=1, force=40.0))
     assert closed.contact and closed.held
-    lift = _call_action(ros_node, spin_until, arm, ExecuteTrajectory.Goal(trajectory=_trajectory([(1.0, q_up)])))
-    assert lift.error_code == ExecuteTrajectory.Goal.ERROR_NONE, lift.message
+    lift = _call_action(ros_node, spin_until, arm, FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, q_up)])))
+    assert lift.error_code == FJT.SUCCESSFUL, lift.error_string
     unknown = spin_until.call(ros_node, scene, SceneCommand.Request(command=SceneCommand.Request.CLEAR + 99), 20)
     assert not unknown.success  # unknown command
     assert proc.poll() is None
@@ -223,7 +262,7 @@ def test_fast_forwarded_guarded_approach_stops_on_the_box_and_pauses_the_camera(
     start_node("sim_world", CONFIG, parameters={"fast_forward_motions": True, "camera_rate": 5.0})
     frames: list[float] = []
     ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", lambda m: frames.append(_t(m.header.stamp)), 50)
-    arm = ActionClient(ros_node, ExecuteTrajectory, "/arm_controller/follow_joint_trajectory")
+    arm = ActionClient(ros_node, ExecuteTrajectory, "/guarded_move")  # it says where the arm stopped
     scene = ros_node.create_client(SceneCommand, "/sim/scene")
     assert arm.wait_for_server(timeout_sec=30) and scene.wait_for_service(timeout_sec=10)
     _place_box(ros_node, spin_until, scene)

@@ -4,9 +4,10 @@ One trial, node by node (docs/orchestrator.md has the table, with timeouts and o
   sim_world /sim/scene RESET -> perception /perception/learn_background (on the first trial, and after a
   detection other than one object) -> /sim/scene PLACE -> the first /perception/objects after the placement
   -> controls (the design row, or policy_server /policy/get_grasp) -> grasp poses (cassl_planner.grasp) ->
-  planner /planner/plan to the pre-grasp (seeded with the trial's seed) -> sim_world arm action there, while
-  the gripper opens in the controls' mode -> the straight approach (IK along the line), a guarded move, and
-  a back-off when it stopped on the table -> gripper action CLOSE -> the straight lift and a hold -> judge:
+  planner /planner/plan to the pre-grasp (seeded with the trial's seed) -> there on the arm's
+  arm_controller/follow_joint_trajectory (control_msgs), while the gripper opens in the controls' mode -> the
+  straight approach (IK along the line) on guarded_move, which stops on contact, and a back-off when it
+  stopped on the table -> gripper action CLOSE -> the straight lift and a hold -> judge:
   did the object rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
 Every failure ends the trial with its outcome; the record is published all the same. A robot's topics,
 services and actions live under its namespace (`/robot_i`, or the root for a graph of one robot); the
@@ -45,6 +46,7 @@ from cassl.robot.workcell import canonical_yaw, WORKSPACE
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.datasets import TrialRecord, record_from_message
+from control_msgs.action import FollowJointTrajectory
 from cassl_msgs.action import ExecuteTrajectory, GripperCommand
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
@@ -58,11 +60,18 @@ PLAN_OUTCOMES = {PlanArm.Request.RESULT_UNREACHABLE: GraspTrial.OUTCOME_UNREACHA
                  PlanArm.Request.RESULT_GOAL_IN_COLLISION: GraspTrial.OUTCOME_COLLISION,
                  PlanArm.Request.RESULT_NO_PLAN: GraspTrial.OUTCOME_PLAN_FAILED,
                  PlanArm.Request.RESULT_INVALID_REQUEST: GraspTrial.OUTCOME_ERROR}
+ARM_OK, ARM_COLLISION, ARM_OFF_GOAL, ARM_ERROR = "ok", "collision", "off goal", "error"  # how an arm motion ended
+_FJT = FollowJointTrajectory.Result
+ARM_ERRORS = {_FJT.SUCCESSFUL: ARM_OK, _FJT.PATH_TOLERANCE_VIOLATED: ARM_COLLISION,
+              _FJT.GOAL_TOLERANCE_VIOLATED: ARM_OFF_GOAL}  # any other FollowJointTrajectory code: ARM_ERROR
+GUARDED_ERRORS = {ExecuteTrajectory.Goal.ERROR_NONE: ARM_OK, ExecuteTrajectory.Goal.ERROR_COLLISION: ARM_COLLISION,
+                  ExecuteTrajectory.Goal.ERROR_TRACKING: ARM_OFF_GOAL}
 BASE_FRAME = "base_link"
 LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
 SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
 _TCP_CHAIN = tcp_chain()
+FRAME_QUEUE = 30  # camera images queued a stream: one dropped under load would change a trial's detection
 STAMP_EPSILON = 1e-6  # s: a scene's first frame is stamped at its change's time or later
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
 
@@ -143,7 +152,7 @@ class GraphExecutor:
         self.ik = ArmIK(_TCP_CHAIN)
         self.sensors = Sensors()
         group = ReentrantCallbackGroup()
-        images = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        images = QoSProfile(depth=FRAME_QUEUE, reliability=ReliabilityPolicy.RELIABLE)
         s = self.sensors
         ns = namespace
         node.create_subscription(Image, f"{ns}/head_camera/rgb/image_raw", s.on_rgb, images, callback_group=group)
@@ -159,8 +168,9 @@ class GraphExecutor:
         self.policy = node.create_client(GetGraspPolicy, "/policy/get_grasp", callback_group=group)
         self.load = node.create_client(LoadPolicy, "/policy/load", callback_group=group)
         self.planner = node.create_client(PlanArm, f"{ns}/planner/plan", callback_group=group)
-        self.arm = SafeActionClient(node, ExecuteTrajectory, f"{ns}/arm_controller/follow_joint_trajectory",
+        self.arm = SafeActionClient(node, FollowJointTrajectory, f"{ns}/arm_controller/follow_joint_trajectory",
                                     callback_group=group)
+        self.guarded = SafeActionClient(node, ExecuteTrajectory, f"{ns}/guarded_move", callback_group=group)
         self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper_controller/command",
                                         callback_group=group)
         self.hand = ThreadPoolExecutor(1, thread_name_prefix=f"gripper{ns.replace('/', '_')}")  # beside the arm
@@ -192,6 +202,7 @@ class GraphExecutor:
                 f"{ns}/sim/scene": self.scene.service_is_ready(),
                 f"{ns}/perception/learn_background": self.learn.service_is_ready(),
                 f"{ns}/planner/plan": self.planner.service_is_ready(), f"{ns} arm action": self.arm.server_is_ready(),
+                f"{ns} guarded_move action": self.guarded.server_is_ready(),
                 f"{ns} gripper action": self.gripper.server_is_ready(), f"{ns}/joint_states": s.joints is not None,
                 f"{ns} camera_info": s.info is not None}
 
@@ -374,22 +385,29 @@ class GraphExecutor:
         return response
 
     def _move(self, trajectory: JointTrajectory, guarded: bool, msg: GraspTrial, what: str, blocked_ok: bool = False):
-        """Execute on the arm (stopping on a hand contact when guarded); a tracking error is an error unless
-        the motion may end blocked (the approach on contact, the lift under a load)."""
+        """Execute on the arm: the guarded approach on guarded_move (it stops on a hand contact and says what
+        the hand touches), any other motion on the arm's FollowJointTrajectory. An arm that hits something is
+        a collision; a motion that ends off its goal is an error unless it may end blocked (the approach on
+        contact, the lift under a load)."""
         t0 = time.perf_counter()
         try:
-            result = self.calls.action(self.arm, ExecuteTrajectory.Goal(trajectory=trajectory,
-                                                                         stop_on_contact=guarded), self.timeouts.arm)
+            if guarded:
+                result = self.calls.action(self.guarded, ExecuteTrajectory.Goal(trajectory=trajectory,
+                                                                                 stop_on_contact=True),
+                                           self.timeouts.arm)
+                code, message = GUARDED_ERRORS.get(result.error_code, ARM_ERROR), result.message
+            else:
+                result = self.calls.action(self.arm, FollowJointTrajectory.Goal(trajectory=trajectory),
+                                           self.timeouts.arm)
+                code, message = ARM_ERRORS.get(result.error_code, ARM_ERROR), result.error_string
         except Rejected as e:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, str(e)) from None
         finally:
             msg.execution_time += time.perf_counter() - t0
-        code = result.error_code
-        if code == ExecuteTrajectory.Goal.ERROR_COLLISION:
-            raise TrialFailed(GraspTrial.OUTCOME_COLLISION, f"{result.message} {what}")
-        if code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY or (
-                code == ExecuteTrajectory.Goal.ERROR_TRACKING and not blocked_ok):
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"arm {what}: {result.message}")
+        if code == ARM_COLLISION:
+            raise TrialFailed(GraspTrial.OUTCOME_COLLISION, f"{message} {what}")
+        if code == ARM_ERROR or (code == ARM_OFF_GOAL and not blocked_ok):
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"arm {what}: {message}")
         return result
 
     def _back_off(self, state: JointState, poses, msg: GraspTrial) -> None:

@@ -10,7 +10,9 @@ once they are learned (or after `learn_timeout` s). From then on every pair give
 (header: the RGB stamp, frame base_link; bboxes in image pixels) and, with `publish_debug`,
 perception/debug_image (rgb8, the detections drawn). The camera pose in base_link comes from the robot
 model unless `camera_position` [x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given
-(a real robot's calibration).
+(a real robot's calibration). The camera subscriptions keep `frame_queue` frames a stream: a frame dropped
+while this node is starved of CPU would change which frames it learns or which one a trial's detection comes
+from (each has its own noise).
 """
 
 from __future__ import annotations
@@ -53,14 +55,15 @@ class PerceptionNode(Node):
         learn_on_start = bool(p("learn_on_start", True).value)
         self.learn_timeout = float(p("learn_timeout", 10.0).value)
         self.publish_debug = bool(p("publish_debug", True).value)
+        frame_queue = int(p("frame_queue", 30).value)
         position = [float(v) for v in p("camera_position", [0.0]).value]
         orientation = [float(v) for v in p("camera_orientation", [0.0]).value]
         defaults_fg, defaults_det = ForegroundConfig(), DetectionConfig()
         fg = ForegroundConfig(**{k: type(v)(p(k, v).value) for k, v in vars(defaults_fg).items()})
         det = DetectionConfig(**{k: type(v)(p(k, v).value) for k, v in vars(defaults_det).items()})
         error = fg.check() or det.check()
-        if frames < 1 or self.learn_timeout <= 0:
-            error = error or "background_frames >= 1 and learn_timeout > 0"
+        if frames < 1 or self.learn_timeout <= 0 or frame_queue < 1:
+            error = error or "background_frames >= 1, learn_timeout > 0 and frame_queue >= 1"
         if error:
             raise ConfigError(f"perception: {error}")
         if len(position) == 3 and len(orientation) == 4:
@@ -80,7 +83,7 @@ class PerceptionNode(Node):
         self.lock = threading.Lock()
         self.rgb: dict[tuple[int, int], Image] = {}
         self.depth: dict[tuple[int, int], Image] = {}
-        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+        qos = QoSProfile(depth=frame_queue, reliability=ReliabilityPolicy.RELIABLE)
         frames_group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(Image, "head_camera/rgb/image_raw", self._on_rgb, qos, callback_group=frames_group)
         self.create_subscription(Image, "head_camera/depth_registered/image_raw", self._on_depth, qos,
