@@ -120,3 +120,24 @@ def test_the_first_detections_after_a_time_are_the_earliest_frame_not_the_latest
     detections, rgb, _ = sensors.detection_after(0.9, 0.1)
     assert detections.objects[0].id == 2 and rgb.header.stamp == time_msg(1.0)
     assert sensors.detection_after(1.5, 0.05) is None
+
+
+def test_sensors_drop_what_came_before_a_restarted_sims_clock():
+    """After forget() the old sim's last messages can still arrive: once the new sim's (stamped from 0 again)
+    come, the old ones are dropped, so no trial plans from the old arm state or waits on the old clock."""
+    from sensor_msgs.msg import Image, JointState
+    from std_msgs.msg import Header
+
+    from cassl.orchestrator.sensors import Sensors
+    from cassl.ros_time import time_msg
+
+    sensors = Sensors()
+    sensors.forget()
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(60.0)), position=[1.0]))  # the old sim's, late
+    sensors.on_rgb(Image(header=Header(stamp=time_msg(60.0))))
+    assert sensors.clock == 60.0
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(2.0)), position=[0.0]))  # the new sim's
+    assert sensors.clock == 2.0 and list(sensors.joints.position) == [0.0] and not sensors.rgb
+    assert sensors.joints_after(1.0, 0.05).position[0] == 0.0
+    sensors.on_rgb(Image(header=Header(stamp=time_msg(1.9))))  # a frame a little older than the clock is kept
+    assert list(sensors.rgb) == [1.9]

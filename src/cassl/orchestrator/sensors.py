@@ -14,6 +14,7 @@ from cassl_msgs.msg import DetectedObjects
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
+CLOCK_BACK = 5.0  # s: a frame or joint state this much older than the clock comes from a restarted sim
 
 
 def stamp_of(msg) -> float:
@@ -36,14 +37,24 @@ class Sensors:
     def forget(self) -> None:
         """Drop the frames, clock, joint state and detections (a respawned sim's clock starts again)."""
         with self._changed:
-            self.rgb.clear()
-            self.depth.clear()
-            self.detections.clear()
-            self.clock, self.joints = 0.0, None
+            self._forget()
+
+    def _forget(self) -> None:
+        self.rgb.clear()
+        self.depth.clear()
+        self.detections.clear()
+        self.clock, self.joints = 0.0, None
+
+    def _clock_went_back(self, stamp: float) -> None:
+        """Under the lock: a stamp CLOCK_BACK older than the clock means the sim restarted and what is kept is
+        of the old one (even after forget(): the old sim's last messages can still be in flight)."""
+        if stamp < self.clock - CLOCK_BACK:
+            self._forget()
 
     def _keep(self, frames: OrderedDict, msg: Image) -> None:
         with self._changed:
             stamp = stamp_of(msg)
+            self._clock_went_back(stamp)
             frames[stamp] = msg
             self.clock = max(self.clock, stamp)
             while len(frames) > KEPT_FRAMES:
@@ -61,6 +72,7 @@ class Sensors:
 
     def on_joints(self, msg: JointState) -> None:
         with self._changed:
+            self._clock_went_back(stamp_of(msg))
             self.joints = msg
             self.clock = max(self.clock, stamp_of(msg))
             self._changed.notify_all()
