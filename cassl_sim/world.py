@@ -270,14 +270,6 @@ class SimWorld:
         return [(c[3], c[2], c[9]) for c in self.pb.getContactPoints(bodyA=self.robot)
                 if c[2] != self.robot and c[8] < CONTACT_DISTANCE]
 
-    def held_object(self) -> PlacedObject | None:
-        """The object pressed between finger A and finger B or C, if any."""
-        for placed in self.objects.values():
-            fingers = self.gripper.touching(placed.body)
-            if "a" in fingers and fingers & {"b", "c"}:
-                return placed
-        return None
-
     def in_collision(self, q, margin: float = 0.0) -> bool:
         """Whether arm configuration `q` puts any robot link within `margin` of the table (kinematic check)."""
         saved = self.arm_positions()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything CASSL needs, idempotently: Debian build/EGL packages when missing, .venv from
-# requirements.lock, control_msgs and cassl_msgs built with cmake from the ROS 2 wheels, and the cassl package itself.
+# requirements.lock, the interface packages built with cmake from the ROS 2 wheels, and the cassl package itself.
 # Each step is skipped when its inputs have not changed since it last succeeded (a no-op run takes ~1 s).
 set -euo pipefail
 
@@ -47,7 +47,8 @@ if ! fresh lock "$lock"; then
   stamp lock "$lock"
 fi
 
-# 4. The interface packages (control_msgs: the part of upstream's a Fetch speaks; cassl_msgs: the project's):
+# 4. The interface packages (control_msgs and robotiq_3f_interfaces: the parts of upstream's that a Fetch and
+#    its Robotiq 3-finger hand speak; cassl_msgs: the project's):
 #    rosidl code generation with cmake, installed into the venv's prefix.
 build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
   local pkg="$1" name="$2" key
@@ -64,6 +65,7 @@ build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
   stamp "$name" "$key"
 }
 build_interfaces control_msgs control_msgs control_msgs/msg control_msgs/action
+build_interfaces robotiq_3f_interfaces robotiq_3f_interfaces robotiq_3f_interfaces/msg robotiq_3f_interfaces/srv
 build_interfaces cassl_msgs msgs cassl_msgs/msg cassl_msgs/srv cassl_msgs/action
 
 # 5. The cassl package (editable: the checkout is the installation), with its console script and node registry.

@@ -39,16 +39,19 @@ from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from cassl.errors import ConfigError
 from cassl.robot import description as rd
-from cassl.robot.hand import validate_command
+from cassl.robot.hand import (CLOSED_POSITION, FORCE_RANGE, MODE_PINCH, MODE_WIDE, MODES_OF_ROBOTIQ, ROBOTIQ_MODES,
+                              SPREAD, force_of, validate_gripper_command)
 from cassl.ros_time import time_msg, to_seconds
 from cassl.image_conversion import camera_info_msg, to_image_msg
-from control_msgs.action import FollowJointTrajectory
-from cassl_msgs.action import ExecuteTrajectory, GripperCommand
+from control_msgs.action import FollowJointTrajectory, GripperCommand
+from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
-from cassl_sim.gripper import CLOSE_RATE
+from cassl_sim.gripper import CLOSE_RATE, FINGER_SHARE, PROXIMAL_LEVER, STALL_RATE
 from cassl_sim.trial import APPROACH_STOP_FORCE, TIPS_CROSSED
 from cassl_sim.world import TIMESTEP, JointPath, SimWorld
+from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status
+from robotiq_3f_interfaces.srv import ChangeGraspingMode
 
 GRIPPER_TIMEOUT = 2.5  # s (sim) for a close or open to finish
 SQUEEZE_TIME = 0.15  # s after the fingers stall
@@ -160,8 +163,11 @@ class SimWorldNode(Node):
         self.guarded_server = ActionServer(self, ExecuteTrajectory, "guarded_move", self._guarded_move,
                                            goal_callback=self._arm_goal,
                                            cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
-        self.gripper_server = ActionServer(self, GripperCommand, "gripper_controller/command", self._execute_gripper,
+        self.gripper_server = ActionServer(self, GripperCommand, "gripper/gripper_cmd", self._gripper_cmd,
                                            goal_callback=self._gripper_goal, callback_group=group)
+        self.mode_srv = self.create_service(ChangeGraspingMode, "gripper/change_grasping_mode",
+                                            self._change_grasping_mode, callback_group=group)
+        self.status_pub = self.create_publisher(Status, "gripper/status", 10)
         self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
         for object_id in initial:
             objects.get(object_id)  # unknown ids fail here, before the world starts
@@ -274,6 +280,7 @@ class SimWorldNode(Node):
                 self.clock_pub.publish(Clock(clock=time_msg(now)))
             if joints:
                 self._publish_joints(now)
+                self.status_pub.publish(self._hand_status())
             if camera:
                 rng = np.random.default_rng([self.noise_seed, self.frame_index])
                 self.frame_index += 1
@@ -485,75 +492,132 @@ class SimWorldNode(Node):
         msg.header.stamp = time_msg(now)
         return msg
 
-    # ---- gripper ------------------------------------------------------------------------------------------
-    def _gripper_goal(self, _goal) -> GoalResponse:
-        return GoalResponse.REJECT if self.busy_gripper else GoalResponse.ACCEPT
-
-    def _execute_gripper(self, handle):
-        goal = handle.request
-        result = GripperCommand.Result()
-        if goal.command == GripperCommand.Goal.CLOSE:
-            error = validate_command(goal.mode, goal.force)
-        elif goal.command == GripperCommand.Goal.OPEN:
-            error = validate_command(goal.mode, 15.0)
-        else:
-            error = f"unknown command {goal.command} (0 open, 1 close)"
-        if error:
-            result.error_code, result.message = GripperCommand.Goal.ERROR_INVALID_COMMAND, error
-            handle.abort()
-            return result
-        closing = goal.command == GripperCommand.Goal.CLOSE
-        if not closing and self.kinematic_free_space:
-            def open_kinematic() -> bool:
-                if self.world.gripper.touching():
-                    return False
-                self.world.gripper.reset(goal.mode)
-                return True
-            if self._on_sim_thread(open_kinematic):
-                with self.lock:
-                    result.finger_positions = self.world.gripper.positions()
-                result.message = "opened (kinematic: the hand touched nothing)"
-                handle.succeed()
-                return result
+    # ---- gripper: the Robotiq 3-finger driver's interfaces ---------------------------------------------------
+    def _change_grasping_mode(self, request, response):
+        """robotiq_3f_interfaces/ChangeGraspingMode: set the mode's spread and open the fingers (as the real
+        hand re-opens on a mode change); answers when done. No scissor mode here."""
+        mode = MODES_OF_ROBOTIQ.get(request.mode.mode)
+        if mode is None or self.busy_gripper:
+            reason = "the gripper is busy" if mode is not None else (
+                f"grasping mode {request.mode.mode} not supported (0 basic, 1 pinch, 2 wide)")
+            self.get_logger().error(f"change_grasping_mode: {reason}")
+            response.success = False
+            return response
         self.busy_gripper = True
         try:
-            with self.lock:
-                start = self.world.steps
-                if closing:
-                    self.world.gripper.close(goal.force, goal.mode)
-                else:
-                    self.world.gripper.open(goal.mode)
-            open_time = (rd.PROXIMAL_RANGE[1] - rd.PROXIMAL_RANGE[0]) / CLOSE_RATE
-
-            def finished() -> bool:  # on the simulation thread, after each step
-                elapsed = (self.world.steps - start) * TIMESTEP
-                if not closing:
-                    return elapsed > GRIPPER_TIMEOUT or elapsed > min(open_time, 1.0)
-                g = self.world.gripper
-                return elapsed > GRIPPER_TIMEOUT or (elapsed > 0.1 and g.stalled()) or (
-                    min(g.positions()) > TIPS_CROSSED and not g.touching())  # nothing is left to catch
-
-            feedback = GripperCommand.Feedback()
-
-            def report() -> None:
-                with self.lock:
-                    feedback.finger_positions = self.world.gripper.positions()
-                    feedback.contact = bool(self.world.gripper.touching())
-                handle.publish_feedback(feedback)
-
-            self._until(finished, report)
-            if closing:
-                end = self.world.steps + round(SQUEEZE_TIME / TIMESTEP)
-                self._until(lambda: self.world.steps >= end)
-            with self.lock:
-                result.finger_positions = self.world.gripper.positions()
-                result.contact = bool(self.world.gripper.touching())
-                result.held = closing and self.world.held_object() is not None
-            result.message = "closed" if closing else "opened"
-            handle.succeed()
-            return result
+            self._open(mode)
         finally:
             self.busy_gripper = False
+        response.success = True
+        return response
+
+    def _gripper_goal(self, goal) -> GoalResponse:
+        """Refuse a GripperCommand this hand cannot do (named in the log, as the real driver does)."""
+        error = validate_gripper_command(goal.command.position, goal.command.max_effort)
+        if error or self.busy_gripper:
+            self.get_logger().error(f"gripper_cmd: {error or 'the gripper is busy'}")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _gripper_cmd(self, handle):
+        """control_msgs/GripperCommand, normalised as the Robotiq driver's: position 0 opens in the current
+        mode, 1 closes with the grip force max_effort gives (cassl.robot.hand.force_of) and squeezes."""
+        command = handle.request.command
+        closing = command.position == CLOSED_POSITION
+        self.busy_gripper = True
+        try:
+            if closing:
+                self._close(force_of(command.max_effort), handle)
+            else:
+                self._open(None, handle)
+            result = self._gripper_state(GripperCommand.Result(), command.max_effort if closing else 0.0, closing)
+        finally:
+            self.busy_gripper = False
+        handle.succeed()
+        return result
+
+    def _gripper_state(self, msg, effort: float, closing: bool):
+        """Fill a GripperCommand result or feedback: opening (0 open .. 1 closed, the fingers' mean),
+        effort, stalled and reached_goal (open; closed with no finger stopped on something)."""
+        with self.lock:
+            g = self.world.gripper
+            low, high = rd.PROXIMAL_RANGE
+            msg.position = float(np.clip((np.mean(g.positions()) - low) / (high - low), 0.0, 1.0))
+            msg.effort = float(effort)
+            msg.stalled = bool(closing and g.stalled())
+            msg.reached_goal = not g.touching() if closing else g.is_open()
+        return msg
+
+    def _open(self, mode: int | None, handle=None) -> None:
+        """Open the fingers (in `mode`, else the current one): at once when the hand touches nothing and
+        `kinematic_free_space` is on, else driven until open."""
+        def open_kinematic() -> bool:
+            if self.world.gripper.touching():
+                return False
+            self.world.gripper.reset(self.world.gripper.mode if mode is None else mode)
+            return True
+        if self.kinematic_free_space and self._on_sim_thread(open_kinematic):
+            return
+        with self.lock:
+            start = self.world.steps
+            self.world.gripper.open(mode)
+        open_time = min((rd.PROXIMAL_RANGE[1] - rd.PROXIMAL_RANGE[0]) / CLOSE_RATE, 1.0)
+        self._until(lambda: (self.world.steps - start) * TIMESTEP > min(GRIPPER_TIMEOUT, open_time),
+                    self._gripper_feedback(handle, 0.0, False))
+
+    def _close(self, force: float, handle) -> None:
+        """Close with `force` N until every finger stalls (or nothing is left to catch), then squeeze."""
+        with self.lock:
+            start = self.world.steps
+            self.world.gripper.close(force)
+
+        def finished() -> bool:  # on the simulation thread, after each step
+            elapsed = (self.world.steps - start) * TIMESTEP
+            g = self.world.gripper
+            return elapsed > GRIPPER_TIMEOUT or (elapsed > 0.1 and g.stalled()) or (
+                min(g.positions()) > TIPS_CROSSED and not g.touching())  # nothing is left to catch
+
+        self._until(finished, self._gripper_feedback(handle, handle.request.command.max_effort, True))
+        end = self.world.steps + round(SQUEEZE_TIME / TIMESTEP)
+        self._until(lambda: self.world.steps >= end)
+
+    def _gripper_feedback(self, handle, effort: float, closing: bool):
+        """What `_until` runs while the fingers move: GripperCommand feedback (none for a mode change)."""
+        if handle is None:
+            return lambda: None
+        return lambda: handle.publish_feedback(self._gripper_state(GripperCommand.Feedback(), effort, closing))
+
+    def _hand_status(self) -> Status:
+        """robotiq_3f_interfaces/Status of the hand now (under the lock): per finger its position (0 open ..
+        255 closed), current (its motor torque over the most grip force's), the commanded position, and
+        MOVING, OBJECT_DETECTED_CLOSING/OPENING (the finger touches something) or AT_REQUESTED_POSITION."""
+        g, status = self.world.gripper, Status()
+        low, high = rd.PROXIMAL_RANGE
+        touching, echo = g.touching(), 255 if g.closing else 0
+        states = self._joint_states_of([fg.proximal for fg in g.fingers])
+        for fg, (angle, rate, _, torque) in zip(g.fingers, states):
+            if fg.name in touching:
+                code = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if g.closing else (
+                    ObjectDetectionStatus.OBJECT_DETECTED_OPENING)
+            elif self.busy_gripper and abs(rate) >= STALL_RATE:
+                code = ObjectDetectionStatus.MOVING
+            else:
+                code = ObjectDetectionStatus.AT_REQUESTED_POSITION
+            full = FORCE_RANGE[1] * FINGER_SHARE[fg.name] * PROXIMAL_LEVER
+            setattr(status, f"finger_{fg.name}_object_detection", ObjectDetectionStatus(status=code))
+            setattr(status, f"finger_{fg.name}_position", int(round(255 * np.clip((angle - low) / (high - low), 0, 1))))
+            setattr(status, f"finger_{fg.name}_current", int(round(255 * min(1.0, abs(torque) / full))))
+            setattr(status, f"finger_{fg.name}_cmd_echo", echo)
+        spread_low, spread_high = SPREAD[MODE_PINCH], SPREAD[MODE_WIDE]
+        status.scissor_position = int(round(255 * (SPREAD[g.mode] - spread_low) / (spread_high - spread_low)))
+        status.scissor_cmd_echo = status.scissor_position
+        status.scissor_object_detection.status = ObjectDetectionStatus.AT_REQUESTED_POSITION
+        status.mode.mode = ROBOTIQ_MODES[g.mode]
+        return status
+
+    def _joint_states_of(self, joints: list[int]) -> list[tuple]:
+        """(position, velocity, reaction forces, applied torque) of the robot's `joints` (under the lock)."""
+        return [(s[0], s[1], s[2], s[3]) for s in self.world.pb.getJointStates(self.world.robot, joints)]
 
     # ---- scene --------------------------------------------------------------------------------------------
     def _scene(self, request, response):

@@ -13,8 +13,10 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
-from control_msgs.action import FollowJointTrajectory  # noqa: E402
+from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
+from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
+from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status  # noqa: E402
+from robotiq_3f_interfaces.srv import ChangeGraspingMode  # noqa: E402
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
 from geometry_msgs.msg import Pose  # noqa: E402
@@ -26,7 +28,7 @@ from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.steps import Sampling  # noqa: E402
 from cassl.image_conversion import to_image_msg  # noqa: E402
 from cassl.orchestrator import executor as executor_module  # noqa: E402
-from cassl.orchestrator.calls import NodeTimeout  # noqa: E402
+from cassl.orchestrator.calls import NodeTimeout, Rejected  # noqa: E402
 from cassl.orchestrator.executor import GraphExecutor, Timeouts  # noqa: E402
 from cassl.orchestrator.respawns import RespawnLog  # noqa: E402
 from cassl.robot import description as rd  # noqa: E402
@@ -50,20 +52,23 @@ class FakeGraph:
         self.q = np.array(rd.HOME)
         self.clock = 10.0
         self.stop = threading.Event()
+        self.fingers_stop_on_something, self.closed = True, False
         self.joints = threading.Thread(target=self._joint_states, daemon=True)  # as the arm driver at 20 Hz
         self.joints.start()
         self.answer = {"scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
                        "get_grasp": self.policy, "load": lambda r: LoadPolicy.Response(success=True),
                        "plan": self.plan, "arm": self.arm, "guarded_move": self.guarded_move,
-                       "gripper": self.gripper}
+                       "gripper": self.gripper,
+                       "change_grasping_mode": lambda r: ChangeGraspingMode.Response(success=True)}
 
     def _joint_states(self) -> None:
-        """Joint states at 20 Hz and a camera frame a second, as the drivers publish them."""
+        """Joint states and the hand's status at 20 Hz and a camera frame a second, as the drivers publish them."""
         rgb = np.zeros((480, 640, 3), np.uint8)
         while not self.stop.wait(0.05):
             self.clock += 0.05
             self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
                                                        position=[float(v) for v in self.q]))
+            self.executor.sensors.on_hand_status(self._hand_status())
             if round(self.clock * 20) % 20 == 0:
                 self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
 
@@ -74,8 +79,8 @@ class FakeGraph:
         return self.answer[name](request)
 
     def action(self, client, goal, timeout=None):
-        name = client._action_name.split("/")[-1 if "guarded_move" in client._action_name else -2]
-        name = {"arm_controller": "arm", "gripper_controller": "gripper"}.get(name, name)
+        name = client._action_name.split("/")[-1]
+        name = {"follow_joint_trajectory": "arm", "gripper_cmd": "gripper"}.get(name, name)
         self.calls.append(name)
         return self.answer[name](goal)
 
@@ -126,9 +131,18 @@ class FakeGraph:
         final = JointState(name=list(rd.ARM_JOINTS), position=list(goal.trajectory.points[-1].positions))
         return ExecuteTrajectory.Result(error_code=ExecuteTrajectory.Goal.ERROR_NONE, final_state=final)
 
-    def gripper(self, goal):
-        closing = goal.command == GripperCommand.Goal.CLOSE
-        return GripperCommand.Result(contact=closing, held=closing)
+    def gripper(self, goal):  # control_msgs/GripperCommand, normalised
+        self.closed = goal.command.position == 1.0
+        return GripperCommand.Result(reached_goal=not self.closed or not self.fingers_stop_on_something)
+
+    def _hand_status(self) -> Status:
+        """The hand's status as its driver sends it: closed on something, or at the requested position."""
+        on_object = self.closed and self.fingers_stop_on_something
+        status = Status()
+        for f in "abc":
+            getattr(status, f"finger_{f}_object_detection").status = (
+                ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if on_object else ObjectDetectionStatus.AT_REQUESTED_POSITION)
+        return status
 
 
 def _header(t: float):
@@ -235,8 +249,35 @@ def test_arm_errors_map_to_outcomes(graph, action, which, code, outcome):
 
 
 def test_closing_on_nothing_is_a_miss(graph):
-    graph[1].answer["gripper"] = lambda goal: GripperCommand.Result(contact=False, held=False)
+    graph[1].fingers_stop_on_something = False
     assert run(graph).outcome == GraspTrial.OUTCOME_MISSED
+
+
+def test_the_hand_is_driven_as_a_robotiq_driver_is(graph):
+    """The controls' mode through change_grasping_mode (Robotiq's numbers), then GripperCommand normalised:
+    open 0, close 1 with the controls' force as max_effort."""
+    fake, requests, goals = graph[1], [], []
+    good_mode, good_gripper = fake.answer["change_grasping_mode"], fake.answer["gripper"]
+    fake.answer["change_grasping_mode"] = lambda r: requests.append(r) or good_mode(r)
+    fake.answer["gripper"] = lambda g: goals.append(g) or good_gripper(g)
+    assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS
+    assert [r.mode.mode for r in requests] == [0]  # the controls' mode 1 (basic) is Robotiq's BASIC = 0
+    assert [(g.command.position, g.command.max_effort) for g in goals] == [(0.0, 0.0), (1.0, pytest.approx(25 / 45))]
+
+
+def test_a_refused_mode_or_a_rejected_gripper_goal_is_an_error(graph):
+    fake = graph[1]
+    fake.answer["change_grasping_mode"] = lambda r: ChangeGraspingMode.Response(success=False)
+    assert "mode 1 refused" in run(graph).failure_detail
+    fake.published.clear()
+    fake.answer["change_grasping_mode"] = lambda r: ChangeGraspingMode.Response(success=True)
+
+    def rejected(goal):
+        raise Rejected("gripper_cmd: goal rejected (1 tries)")
+
+    fake.answer["gripper"] = rejected
+    msg = run(graph)
+    assert msg.outcome == GraspTrial.OUTCOME_ERROR and "rejected" in msg.failure_detail
 
 
 @pytest.mark.parametrize("rise, outcome", [(LIFT_HEIGHT / 2 - 0.001, GraspTrial.OUTCOME_SLIPPED),

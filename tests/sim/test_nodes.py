@@ -16,8 +16,10 @@ from sensor_msgs.msg import CameraInfo, Image, JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
 from cassl.robot import description as rd  # noqa: E402
-from cassl_msgs.action import ExecuteTrajectory, GripperCommand  # noqa: E402
-from control_msgs.action import FollowJointTrajectory  # noqa: E402
+from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
+from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
+from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status  # noqa: E402
+from robotiq_3f_interfaces.srv import ChangeGraspingMode  # noqa: E402
 from control_msgs.msg import JointTolerance  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
 
@@ -30,10 +32,10 @@ def start_sim(start_node, **params) -> subprocess.Popen:
 
 def start_sim_with_clients(start_node, ros_node):
     """The sim (3x real time) and ready clients of its arm (control_msgs/FollowJointTrajectory) and gripper
-    actions and scene service."""
+    (control_msgs/GripperCommand, as the Robotiq driver's gripper_cmd) actions and scene service."""
     proc = start_sim(start_node, camera_rate=2.0, real_time_factor=3.0)
     arm = ActionClient(ros_node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
-    hand = ActionClient(ros_node, GripperCommand, "/gripper_controller/command")
+    hand = ActionClient(ros_node, GripperCommand, "/gripper/gripper_cmd")
     scene = ros_node.create_client(SceneCommand, "/sim/scene")
     assert arm.wait_for_server(timeout_sec=30) and hand.wait_for_server(timeout_sec=10)
     assert scene.wait_for_service(timeout_sec=10)
@@ -94,6 +96,27 @@ def _arm_now(node, spin_until) -> list[float]:
     finally:
         node.destroy_subscription(sub)
     return [states[-1].position[list(states[-1].name).index(j)] for j in rd.ARM_JOINTS]
+
+
+def _grip(position: float, effort: float) -> GripperCommand.Goal:
+    goal = GripperCommand.Goal()
+    goal.command.position, goal.command.max_effort = position, effort
+    return goal
+
+
+def _hand_status(node, spin_until) -> Status:
+    """The hand's status as published from now on (a few, so none sent before the call counts)."""
+    statuses: list[Status] = []
+    sub = node.create_subscription(Status, "/gripper/status", statuses.append, 10)
+    try:
+        assert spin_until(node, lambda: len(statuses) >= 3, 10)
+    finally:
+        node.destroy_subscription(sub)
+    return statuses[-1]
+
+
+def _finger_codes(status: Status) -> list[int]:
+    return [getattr(status, f"finger_{f}_object_detection").status for f in "abc"]
 
 
 def _xyz(pose) -> list[float]:
@@ -164,20 +187,25 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
                                                                              stop_on_contact=True))
     assert res.error_code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY and "non-finite" in res.message
 
-    for goal, expected in ((GripperCommand.Goal(command=1, mode=1, force=200.0), "force"),
-                           (GripperCommand.Goal(command=1, mode=7, force=30.0), "unknown mode"),
-                           (GripperCommand.Goal(command=1, mode=0, force=math.nan), "force"),
-                           (GripperCommand.Goal(command=5, mode=0, force=30.0), "unknown command")):
-        res = _call_action(ros_node, spin_until, hand, goal)
-        assert res.error_code == GripperCommand.Goal.ERROR_INVALID_COMMAND and expected in res.message
+    mode = ros_node.create_client(ChangeGraspingMode, "/gripper/change_grasping_mode")
+    for refused in (GraspingMode.SCISSOR, 9):  # no scissor mode in this hand; 9 is no mode
+        answer = spin_until.call(ros_node, mode, ChangeGraspingMode.Request(mode=GraspingMode(mode=refused)), 20)
+        assert not answer.success
+    for goal in (_grip(0.5, 0.5), _grip(1.0, 2.0), _grip(1.0, math.nan), _grip(math.inf, 0.5)):
+        future = hand.send_goal_async(goal)  # refused, as the Robotiq driver refuses max_effort > 1
+        assert spin_until(ros_node, future.done, 30) and not future.result().accepted
 
-    closed = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=1, mode=1, force=30.0))
-    assert closed.error_code == GripperCommand.Goal.ERROR_NONE
-    assert len(closed.finger_positions) == 3 and not closed.held  # nothing between the fingers up here
-    assert min(closed.finger_positions) > 0.5
-    opened = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=0, mode=2))
-    assert opened.error_code == GripperCommand.Goal.ERROR_NONE
-    assert max(opened.finger_positions) < -0.2
+    closed = _call_action(ros_node, spin_until, hand, _grip(1.0, 0.3))
+    assert closed.position > 0.5 and closed.effort == pytest.approx(0.3) and closed.reached_goal
+    status = _hand_status(ros_node, spin_until)  # nothing between the fingers up here
+    assert _finger_codes(status) == [ObjectDetectionStatus.AT_REQUESTED_POSITION] * 3
+    assert min(status.finger_a_position, status.finger_b_position, status.finger_c_position) > 128
+    wide = spin_until.call(ros_node, mode, ChangeGraspingMode.Request(mode=GraspingMode(mode=GraspingMode.WIDE)), 20)
+    assert wide.success  # the hand re-opens on a mode change
+    status = _hand_status(ros_node, spin_until)
+    assert status.mode.mode == GraspingMode.WIDE and status.finger_a_position < 20 and status.scissor_position == 255
+    opened = _call_action(ros_node, spin_until, hand, _grip(0.0, 0.0))
+    assert opened.reached_goal and opened.position < 0.05
     assert proc.poll() is None  # still running after every bad command
     reset = scene_call(command=SceneCommand.Request.RESET)
     assert reset.success and not reset.object_ids
@@ -202,8 +230,10 @@ def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin
     approach = _trajectory([(2.5, q_pre), (3.5, q_goal)])
     res = _call_action(ros_node, spin_until, arm, FollowJointTrajectory.Goal(trajectory=approach))
     assert res.error_code == FJT.SUCCESSFUL, res.error_string
-    closed = _call_action(ros_node, spin_until, hand, GripperCommand.Goal(command=1, mode=1, force=40.0))
-    assert closed.contact and closed.held
+    closed = _call_action(ros_node, spin_until, hand, _grip(1.0, 25 / 45))  # 40 N in basic mode
+    assert not closed.reached_goal  # the fingers stopped on the box
+    codes = _finger_codes(_hand_status(ros_node, spin_until))
+    assert codes.count(ObjectDetectionStatus.OBJECT_DETECTED_CLOSING) >= 2, codes
     lift = _call_action(ros_node, spin_until, arm, FollowJointTrajectory.Goal(trajectory=_trajectory([(1.0, q_up)])))
     assert lift.error_code == FJT.SUCCESSFUL, lift.error_string
     unknown = spin_until.call(ros_node, scene, SceneCommand.Request(command=SceneCommand.Request.CLEAR + 99), 20)

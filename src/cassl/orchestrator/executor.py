@@ -41,18 +41,21 @@ from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.sensors import Sensors
 from cassl.robot import description as rd
 from cassl.robot.camera import Intrinsics
+from cassl.robot.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES, effort_of
 from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl.robot.workcell import canonical_yaw, WORKSPACE
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.datasets import TrialRecord, record_from_message
-from control_msgs.action import FollowJointTrajectory
-from cassl_msgs.action import ExecuteTrajectory, GripperCommand
+from control_msgs.action import FollowJointTrajectory, GripperCommand
+from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
 from cassl_planner.chain import tcp_chain
 from cassl_planner.grasp import grasp_poses_at_pixel
 from cassl_planner.ik import ArmIK, line_waypoints
+from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status
+from robotiq_3f_interfaces.srv import ChangeGraspingMode
 
 POLICY_MODES = {"cassl_stage": GetGraspPolicy.Request.MODE_CASSL_STAGE, "greedy": GetGraspPolicy.Request.MODE_GREEDY,
                 "epsilon_greedy": GetGraspPolicy.Request.MODE_EPSILON_GREEDY, "random": GetGraspPolicy.Request.MODE_RANDOM}
@@ -71,6 +74,7 @@ LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
 SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
 _TCP_CHAIN = tcp_chain()
+HAND_STATUS_AFTER = 3  # hand statuses to wait for after a close: the first could have been sent before it ended
 FRAME_QUEUE = 30  # camera images queued a stream: one dropped under load would change a trial's detection
 STAMP_EPSILON = 1e-6  # s: a scene's first frame is stamped at its change's time or later
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
@@ -161,6 +165,7 @@ class GraphExecutor:
         node.create_subscription(CameraInfo, f"{ns}/head_camera/rgb/camera_info", s.on_info, images,
                                  callback_group=group)
         node.create_subscription(JointState, f"{ns}/joint_states", s.on_joints, 10, callback_group=group)
+        node.create_subscription(Status, f"{ns}/gripper/status", s.on_hand_status, 10, callback_group=group)
         node.create_subscription(DetectedObjects, f"{ns}/perception/objects", s.on_detections, 10,
                                  callback_group=group)
         self.scene = node.create_client(SceneCommand, f"{ns}/sim/scene", callback_group=group)
@@ -171,8 +176,9 @@ class GraphExecutor:
         self.arm = SafeActionClient(node, FollowJointTrajectory, f"{ns}/arm_controller/follow_joint_trajectory",
                                     callback_group=group)
         self.guarded = SafeActionClient(node, ExecuteTrajectory, f"{ns}/guarded_move", callback_group=group)
-        self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper_controller/command",
-                                        callback_group=group)
+        self.gripper = SafeActionClient(node, GripperCommand, f"{ns}/gripper/gripper_cmd", callback_group=group)
+        self.grasping_mode = node.create_client(ChangeGraspingMode, f"{ns}/gripper/change_grasping_mode",
+                                                callback_group=group)
         self.hand = ThreadPoolExecutor(1, thread_name_prefix=f"gripper{ns.replace('/', '_')}")  # beside the arm
         self.camera_position, self.camera_rotation = rd.camera_pose()
         self.background_stale = True  # learned on the first trial, and again after a detection other than one object
@@ -203,7 +209,8 @@ class GraphExecutor:
                 f"{ns}/perception/learn_background": self.learn.service_is_ready(),
                 f"{ns}/planner/plan": self.planner.service_is_ready(), f"{ns} arm action": self.arm.server_is_ready(),
                 f"{ns} guarded_move action": self.guarded.server_is_ready(),
-                f"{ns} gripper action": self.gripper.server_is_ready(), f"{ns}/joint_states": s.joints is not None,
+                f"{ns} gripper action": self.gripper.server_is_ready(),
+                f"{ns}/gripper/change_grasping_mode": self.grasping_mode.service_is_ready(), f"{ns}/joint_states": s.joints is not None,
                 f"{ns} camera_info": s.info is not None}
 
     def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
@@ -303,8 +310,7 @@ class GraphExecutor:
         approach = line_waypoints(self.ik, q_pre, poses.approach(LINE_STEPS)[1:], poses.rotation)
         if approach is None:
             raise TrialFailed(GraspTrial.OUTCOME_UNREACHABLE, "no IK solution along the approach line")
-        opening = self.hand.submit(self._gripper, GripperCommand.Goal(command=GripperCommand.Goal.OPEN, mode=c.mode),
-                                   msg, False)  # the fingers take the mode's spread while the arm moves
+        opening = self.hand.submit(self._open_in_mode, c.mode, msg)  # the mode's spread while the arm moves
         try:
             self._move(to_pre.trajectory, False, msg, "to the pre-grasp")
         finally:
@@ -312,8 +318,8 @@ class GraphExecutor:
         stopped = self._move(line_trajectory(approach, APPROACH_SPEED), True, msg, "on approach", True)
         if "table" in stopped.touched:  # back off so the fingertips can sweep (as cassl_sim.trial does)
             self._back_off(stopped.final_state, poses, msg)
-        closed = self._gripper(GripperCommand.Goal(command=GripperCommand.Goal.CLOSE, mode=c.mode, force=c.force), msg)
-        if not (closed.contact or closed.held):
+        self._gripper(CLOSED_POSITION, effort_of(c.force), msg)
+        if not self._fingers_on_something():
             raise TrialFailed(GraspTrial.OUTCOME_MISSED, "no finger touches anything after closing")
         # the squeeze may have pushed the arm: lift from a joint state stamped after the close
         after_close = self.sensors.joints_after(self.sensors.clock, t.detection)
@@ -446,16 +452,32 @@ class GraphExecutor:
         scene = self._scene(SceneCommand.Request(command=SceneCommand.Request.PLACE))
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
 
-    def _gripper(self, goal: GripperCommand.Goal, msg: GraspTrial, timed: bool = True):
-        """The gripper action's result; `timed`: its wall time counts as execution (not while the arm moves)."""
+    def _open_in_mode(self, mode: int, msg: GraspTrial) -> None:
+        """The hand's mode (the spread of fingers B and C; a Robotiq hand re-opens on a mode change), then open."""
+        request = ChangeGraspingMode.Request(mode=GraspingMode(mode=ROBOTIQ_MODES[mode]))
+        if not self.calls.service(self.grasping_mode, request, self.timeouts.gripper).success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: mode {mode} refused")
+        self._gripper(OPEN_POSITION, 0.0, msg, timed=False)
+
+    def _gripper(self, position: float, effort: float, msg: GraspTrial, timed: bool = True):
+        """control_msgs/GripperCommand (normalised: 0 open .. 1 closed, effort 0..1 of the grip force range);
+        `timed`: its wall time counts as execution (not while the arm moves)."""
         t0 = time.perf_counter()
+        goal = GripperCommand.Goal()
+        goal.command.position, goal.command.max_effort = float(position), float(effort)
         try:
-            result = self.calls.action(self.gripper, goal, self.timeouts.gripper)
+            return self.calls.action(self.gripper, goal, self.timeouts.gripper)
         except Rejected as e:
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, str(e)) from None
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: {e}") from None
         finally:
             if timed:
                 msg.execution_time += time.perf_counter() - t0
-        if result.error_code != GripperCommand.Goal.ERROR_NONE:
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: {result.message}")
-        return result
+
+    def _fingers_on_something(self) -> bool:
+        """Whether the hand's status after the close says a finger stopped on something (a status received
+        after the result: HAND_STATUS_AFTER of them, so none published before it ended counts)."""
+        status = self.sensors.hand_status_after(self.sensors.hand_statuses + HAND_STATUS_AFTER, self.timeouts.gripper)
+        if status is None:
+            raise NodeTimeout(f"no {self.robot}/gripper/status after closing within {self.timeouts.gripper:g} s")
+        closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING
+        return any(getattr(status, f"finger_{f}_object_detection").status == closing for f in rd.FINGERS)

@@ -1,5 +1,6 @@
 """What the orchestrator keeps of the robot's streams: recent camera frames by stamp, the robot's clock, the
-arm's joint state and the latest detections, each waited on from the worker thread.
+arm's joint state, the hand's latest status (with a count: it has no stamp) and the latest detections, each
+waited on from the worker thread.
 
 The clock is the newest stamp of the joint states and camera frames (no /clock subscription: at 100 Hz it
 would cost the orchestrator more than everything else it receives)."""
@@ -11,6 +12,7 @@ from collections import OrderedDict
 
 from cassl.ros_time import to_seconds
 from cassl_msgs.msg import DetectedObjects
+from robotiq_3f_interfaces.msg import Status
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
@@ -32,6 +34,8 @@ class Sensors:
         self.info: CameraInfo | None = None
         self.clock = 0.0
         self.joints: JointState | None = None
+        self.hand_status: Status | None = None
+        self.hand_statuses = 0  # how many have come
         self.detections: OrderedDict[float, DetectedObjects] = OrderedDict()  # by stamp, the latest KEPT_FRAMES
 
     def forget(self) -> None:
@@ -77,6 +81,11 @@ class Sensors:
             self.clock = max(self.clock, stamp_of(msg))
             self._changed.notify_all()
 
+    def on_hand_status(self, msg: Status) -> None:
+        with self._changed:
+            self.hand_status, self.hand_statuses = msg, self.hand_statuses + 1
+            self._changed.notify_all()
+
     def on_detections(self, msg: DetectedObjects) -> None:
         with self._changed:
             self.detections[stamp_of(msg)] = msg
@@ -93,6 +102,10 @@ class Sensors:
         """The latest joint state, once one stamped after sim time t has come."""
         return self.wait(lambda: self.joints if self.joints is not None and stamp_of(self.joints) > t else None,
                          timeout)
+
+    def hand_status_after(self, count: int, timeout: float) -> Status | None:
+        """The hand's status once `count` of them have come (count them from `hand_statuses`)."""
+        return self.wait(lambda: self.hand_status if self.hand_statuses >= count else None, timeout)
 
     def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
         """The first detections (one object or more) stamped after sim time t, with their RGB and depth images:

@@ -1,0 +1,22 @@
+# The hand's state, as its driver reads it from the registers (positions, currents, echoes: 0..255).
+robotiq_3f_interfaces/ObjectDetectionStatus finger_a_object_detection
+robotiq_3f_interfaces/ObjectDetectionStatus finger_b_object_detection
+robotiq_3f_interfaces/ObjectDetectionStatus finger_c_object_detection
+robotiq_3f_interfaces/ObjectDetectionStatus scissor_object_detection
+
+uint8 finger_a_position
+uint8 finger_b_position
+uint8 finger_c_position
+uint8 scissor_position
+
+uint8 finger_a_current
+uint8 finger_b_current
+uint8 finger_c_current
+uint8 scissor_current
+
+uint8 finger_a_cmd_echo
+uint8 finger_b_cmd_echo
+uint8 finger_c_cmd_echo
+uint8 scissor_cmd_echo
+
+robotiq_3f_interfaces/GraspingMode mode
