@@ -27,6 +27,7 @@ FINGER_SHARE = {"a": 1.0, "b": 0.5, "c": 0.5}
 SPREAD_TORQUE = 30.0  # N*m, holds the mode
 OPEN_TORQUE = 10.0
 STALL_RATE = 0.05  # rad/s: a proximal joint slower than this is stalled
+STOPPED_SHORT = 0.05  # rad: a closing finger stalled this far before its limit is blocked by something
 CONTACT_DISTANCE = 0.001  # m: contact-manifold points farther apart than this do not touch
 
 
@@ -125,6 +126,17 @@ class Gripper:
                 if self._touches(link, other):
                     out.add(fg.name)
                     break
+        return out
+
+    def stopped_on_something(self) -> set[str]:
+        """Fingers a Robotiq hand would report as stopped on an object: touching something, or closing and
+        stalled STOPPED_SHORT or more before the closed limit (blocked, as a real finger short of its command)."""
+        out = self.touching()
+        if self.closing:
+            for fg in self.fingers:
+                angle, rate = self.pb.getJointState(self.body, fg.proximal)[:2]
+                if abs(rate) < STALL_RATE and angle < rd.PROXIMAL_RANGE[1] - STOPPED_SHORT:
+                    out.add(fg.name)
         return out
 
     def _touches(self, link: int, other: int | None = None) -> bool:

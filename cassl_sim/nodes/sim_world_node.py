@@ -590,16 +590,16 @@ class SimWorldNode(Node):
     def _hand_status(self) -> Status:
         """robotiq_3f_interfaces/Status of the hand now (under the lock): per finger its position (0 open ..
         255 closed), current (its motor torque over the most grip force's), the commanded position, and
-        MOVING, OBJECT_DETECTED_CLOSING/OPENING (the finger touches something) or AT_REQUESTED_POSITION."""
+        OBJECT_DETECTED_CLOSING/OPENING (Gripper.stopped_on_something), MOVING or AT_REQUESTED_POSITION."""
         g, status = self.world.gripper, Status()
         low, high = rd.PROXIMAL_RANGE
-        touching, echo = g.touching(), 255 if g.closing else 0
+        stopped, echo = g.stopped_on_something(), 255 if g.closing else 0
         states = self._joint_states_of([fg.proximal for fg in g.fingers])
         for fg, (angle, rate, _, torque) in zip(g.fingers, states):
-            if fg.name in touching:
+            if fg.name in stopped:
                 code = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if g.closing else (
                     ObjectDetectionStatus.OBJECT_DETECTED_OPENING)
-            elif self.busy_gripper and abs(rate) >= STALL_RATE:
+            elif abs(rate) >= STALL_RATE:
                 code = ObjectDetectionStatus.MOVING
             else:
                 code = ObjectDetectionStatus.AT_REQUESTED_POSITION

@@ -2,13 +2,13 @@
 
 - subscribes /ipc/controls (GraspControls) and publishes each as a GraspTrial on /ipc/trials;
 - serves /ipc/policy (GetGraspPolicy): answers with the request's bbox centre as the patch;
-- serves the /ipc/gripper action (GripperCommand): two feedback messages, then a result.
+- serves the /ipc/arm action (ExecuteTrajectory): two feedback messages, then a result.
 """
 
 import time
 
 import rclpy
-from cassl_msgs.action import GripperCommand
+from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import GraspControls, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionServer
@@ -31,18 +31,18 @@ def main() -> None:
         response.controls.mode = GraspControls.MODE_WIDE
         return response
 
-    def on_gripper(goal_handle):
-        for position in (0.3, 0.6):
-            goal_handle.publish_feedback(GripperCommand.Feedback(finger_positions=[position] * 3, contact=False))
+    def on_arm(goal_handle):
+        for progress in (0.5, 1.0):
+            goal_handle.publish_feedback(ExecuteTrajectory.Feedback(progress=progress))
             time.sleep(0.05)
         goal_handle.succeed()
-        held = goal_handle.request.command == GripperCommand.Goal.CLOSE
-        return GripperCommand.Result(contact=held, held=held, finger_positions=[0.6] * 3,
-                                     message=f"force {goal_handle.request.force:.1f}")
+        goal = goal_handle.request
+        return ExecuteTrajectory.Result(contact=goal.stop_on_contact, touched=["table"] if goal.stop_on_contact else [],
+                                        message=f"{len(goal.trajectory.points)} points")
 
     node.create_subscription(GraspControls, "/ipc/controls", on_controls, 10)
     node.create_service(GetGraspPolicy, "/ipc/policy", on_policy)
-    ActionServer(node, GripperCommand, "/ipc/gripper", on_gripper, callback_group=ReentrantCallbackGroup())
+    ActionServer(node, ExecuteTrajectory, "/ipc/arm", on_arm, callback_group=ReentrantCallbackGroup())
     executor = MultiThreadedExecutor()
     executor.add_node(node)
     try:

@@ -6,10 +6,11 @@ import sys
 from pathlib import Path
 
 import pytest
-from cassl_msgs.action import GripperCommand
+from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import GraspControls, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionClient
+from trajectory_msgs.msg import JointTrajectoryPoint
 
 PEER = Path(__file__).with_name("ipc_peer.py")
 
@@ -48,14 +49,16 @@ def test_topic_service_and_action_across_processes(peer, ros_node, spin_until):
     assert (answer.patch_x, answer.patch_y) == (120, 60)
     assert answer.controls.mode == GraspControls.MODE_WIDE
 
-    action = ActionClient(ros_node, GripperCommand, "/ipc/gripper")
+    action = ActionClient(ros_node, ExecuteTrajectory, "/ipc/arm")
     assert action.wait_for_server(timeout_sec=10)
-    feedback: list[GripperCommand.Feedback] = []
-    goal = GripperCommand.Goal(command=GripperCommand.Goal.CLOSE, mode=1, force=42.0)
+    feedback: list[ExecuteTrajectory.Feedback] = []
+    goal = ExecuteTrajectory.Goal(stop_on_contact=True)
+    goal.trajectory.points = [JointTrajectoryPoint(positions=[0.1 * k] * 7) for k in range(3)]
     sent_goal = action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
     assert spin_until(ros_node, sent_goal.done)
     assert sent_goal.result().accepted
     result = sent_goal.result().get_result_async()
     assert spin_until(ros_node, result.done)
-    assert result.result().result.held and result.result().result.message == "force 42.0"
-    assert [f.finger_positions[0] for f in feedback] == pytest.approx([0.3, 0.6])
+    answer = result.result().result
+    assert answer.contact and list(answer.touched) == ["table"] and answer.message == "3 points"
+    assert [f.progress for f in feedback] == pytest.approx([0.5, 1.0])
