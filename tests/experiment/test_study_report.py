@@ -61,3 +61,48 @@ def test_the_committed_compact_results_give_the_same_report(study_dir, tmp_path)
     assert (json.loads((compact / "report" / "study_summary.json").read_text()) ==
             json.loads((study_dir / "report" / "study_summary.json").read_text()))
     assert (compact / "report" / "report.md").read_text() == (study_dir / "report" / "report.md").read_text()
+
+
+def _one_replicate(study_dir, seed: int, folder, commit: str):
+    """A copy of the study folder holding only replicate `seed`, as if run alone at `commit`."""
+    import shutil
+
+    folder.mkdir()
+    shutil.copyfile(study_dir / "placements.json", folder / "placements.json")
+    shutil.copytree(study_dir / f"seed_{seed}", folder / f"seed_{seed}", ignore=shutil.ignore_patterns("*.pt"))
+    (folder / "study.json").write_text(json.dumps({"command": f"cassl study --profile tiny --seeds {seed}",
+                                                   "profile": "tiny", "methods": list(METHODS), "seeds": [seed],
+                                                   "commit": commit}))
+    return folder
+
+
+def test_replicates_run_apart_merge_into_one_report(study_dir, tmp_path):
+    """`--compact DIR` onto DIR holding another run's replicates of the same study: one report over both
+    seeds, with the same numbers as the study run at once, and each seed's command and commit."""
+    write_report(study_dir)
+    first, second = (_one_replicate(study_dir, s, tmp_path / f"run{s}", f"c{s}") for s in (0, 1))
+    compact = tmp_path / "compact"
+    assert main(["report", str(first), "--compact", str(compact)]) == 0
+    assert main(["report", str(second), "--compact", str(compact)]) == 0
+    merged = json.loads((compact / "study.json").read_text())
+    assert merged["seeds"] == [0, 1] and merged["replicates"]["1"]["commit"] == "c1"
+    together = json.loads((study_dir / "report" / "study_summary.json").read_text())
+    apart = json.loads((compact / "report" / "study_summary.json").read_text())
+    assert apart["aggregate"] == together["aggregate"] and apart["seeds"] == [0, 1]
+    text = (compact / "report" / "report.md").read_text()
+    assert "seed 0 by `cassl study --profile tiny --seeds 0` at commit `c0`" in text
+
+
+def test_replicates_of_another_study_are_not_merged(study_dir, tmp_path, capsys):
+    compact = tmp_path / "compact"
+    assert main(["report", str(_one_replicate(study_dir, 0, tmp_path / "a", "c0")), "--compact", str(compact)]) == 0
+    other = _one_replicate(study_dir, 1, tmp_path / "b", "c1")
+    (other / "study.json").write_text(json.dumps({"command": "x", "profile": "tiny", "methods": ["cassl"],
+                                                  "seeds": [1], "commit": "c1"}))
+    assert main(["report", str(other), "--compact", str(compact)]) != 0
+    assert "holds a study with methods" in capsys.readouterr().err
+    moved = _one_replicate(study_dir, 1, tmp_path / "c", "c1")
+    (moved / "placements.json").write_text("{}")
+    assert main(["report", str(moved), "--compact", str(compact)]) != 0
+    assert "evaluated on other placements" in capsys.readouterr().err
+    assert json.loads((compact / "study.json").read_text())["seeds"] == [0]  # nothing changed

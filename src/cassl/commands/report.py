@@ -43,12 +43,19 @@ def run(args: argparse.Namespace) -> int:
 
 
 def compact_copy(study_dir: Path, out: Path) -> Path:
-    """Copy what a study's report needs (no bags, no checkpoints) into `out`; return `out`."""
+    """Copy what a study's report needs (no bags, no checkpoints) into `out`; return `out`. When `out` holds
+    the compact copy of another run of the same study (profile, methods, placements), the replicates are
+    merged: replicates run in separate folders or sessions make one report, each seed with its own command
+    and commit (study.json `replicates`)."""
     import shutil
 
     if not (study_dir / "study.json").is_file():
         raise ConfigError(f"{study_dir}: --compact needs a study folder (with study.json)")
-    files = [study_dir / "study.json", study_dir / "placements.json",
+    merged = None
+    if (out / "study.json").is_file():
+        merged = _merged(json.loads((out / "study.json").read_text()),
+                         json.loads((study_dir / "study.json").read_text()), study_dir, out)
+    files = [*([] if merged else [study_dir / "study.json"]), study_dir / "placements.json",
              *(f for seed in sorted(study_dir.glob("seed_*")) for f in (seed / "results.json", seed / "montage.png"))]
     try:
         for f in files:
@@ -56,9 +63,27 @@ def compact_copy(study_dir: Path, out: Path) -> Path:
                 target = out / f.relative_to(study_dir)
                 target.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(f, target)
+        if merged:
+            (out / "study.json").write_text(json.dumps(merged, indent=2) + "\n")
     except OSError as e:
         raise ConfigError(f"cannot copy the compact results to {out}: {e}") from None
     return out
+
+
+def _merged(kept: dict, new: dict, study_dir: Path, out: Path) -> dict:
+    """study.json of `out`'s replicates and `study_dir`'s together; ConfigError unless they are one study."""
+    from cassl.report.study_summary import provenance
+
+    for key in ("profile", "methods"):
+        if kept[key] != new[key]:
+            raise ConfigError(f"{out} holds a study with {key} {kept[key]}, {study_dir} has {new[key]}: "
+                              "merge only replicates of one study (or give another --compact folder)")
+    placements = [d / "placements.json" for d in (out, study_dir)]
+    if all(p.is_file() for p in placements) and placements[0].read_bytes() != placements[1].read_bytes():
+        raise ConfigError(f"{out} and {study_dir} were evaluated on other placements: not one study")
+    replicates = {**provenance(kept), **provenance(new)}
+    return {"profile": new["profile"], "methods": new["methods"], "seeds": sorted(int(s) for s in replicates),
+            "replicates": dict(sorted(replicates.items(), key=lambda kv: int(kv[0])))}
 
 
 def write_report(run_dir: Path, out: Path | None = None) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from cassl.report.markdown import table
+from cassl.report.study_summary import provenance
 from cassl_learner.controls import NAMES
 
 
@@ -26,12 +27,23 @@ def mean(m: dict, scale: float = 100.0) -> str:
     return f"{scale * m['mean']:.1f} [{scale * m['ci95'][0]:.1f}, {scale * m['ci95'][1]:.1f}]"
 
 
+def _provenance_line(study: dict) -> str:
+    """What ran the replicates: one command and commit, or each seed's."""
+    runs = provenance(study)
+    distinct = {(r["command"], r["commit"]) for r in runs.values()}
+    if len(distinct) == 1:
+        command, commit = distinct.pop()
+        return f"Command `{command}` at commit `{commit}`"
+    return "Replicates run apart: " + "; ".join(f"seed {seed} by `{r['command']}` at commit `{r['commit']}`"
+                                                for seed, r in runs.items())
+
+
 def render_study(s: dict, figures: Sequence[str], montages: Sequence[str]) -> str:
     st = s["study"]
     novel = "+".join(s["novel_sets"])
     parts = [
         f"# Study {st['profile']}: {len(s['methods'])} methods, {len(s['seeds'])} replicate(s)",
-        f"Command `{st['command']}` at commit `{st['commit']}`; seeds {', '.join(map(str, s['seeds']))}. "
+        f"{_provenance_line(st)}; seeds {', '.join(map(str, s['seeds']))}. "
         f"Paired evaluation: every model greedy on the same placements "
         f"({', '.join(f'Set {k} {v}' for k, v in s['placements'].items())}; novel objects: {novel}). "
         "Rates with Wilson 95% intervals; differences against cassl on the same placements with a 95% bootstrap "

@@ -32,6 +32,15 @@ def read_study(folder: Path) -> tuple[dict, list[dict]]:
     return study, replicates
 
 
+def provenance(study: dict) -> dict[str, dict]:
+    """Each replicate's command, commit and robots by seed (str): study.json's `replicates` (a merged
+    compact copy), else the one command and commit that ran them all."""
+    if "replicates" in study:
+        return study["replicates"]
+    return {str(seed): {"command": study["command"], "commit": study["commit"], "robots": study.get("robots")}
+            for seed in study["seeds"]}
+
+
 def outcomes(model: dict, sets: list[str]) -> np.ndarray:
     """A model's 0/1 outcomes on the given sets, concatenated in placement order."""
     return np.concatenate([np.asarray(model["sets"][s]["success"], dtype=int) for s in sets])
