@@ -16,4 +16,5 @@
       - sensor_msgs/msg/CameraInfo
     flush_topics: [/cassl/trials]
     flush_period: 1.0
+    max_backlog_mb: 512.0   # MB of messages that may wait for a slow disk; beyond: dropped (not flush_topics)
     qos_depth: 100

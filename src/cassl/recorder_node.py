@@ -7,7 +7,9 @@ sensor_msgs/msg/Image), `best_effort_topics`, `qos_depth`, `flush_period` [s] an
 SIGINT/SIGTERM; after SIGKILL, at most `flush_period` seconds of messages are lost, none of
 `flush_topics`, and `cassl bag recover` completes the bag. When the bag cannot be written (a full disk, an
 I/O error), the recorder says so in one line (the bag, the trial records safely in it, that the same
-command resumes) and exits with EXIT_DISK_FULL (4), which stops the graph.
+command resumes) and exits with EXIT_DISK_FULL (4), which stops the graph. When the disk falls behind, at
+most `max_backlog_mb` of messages wait for it; beyond that messages are dropped (never those of
+`flush_topics`), with a warning, and counted when the bag closes.
 """
 
 from __future__ import annotations
@@ -57,12 +59,13 @@ class RecorderNode(Node):
         best_effort = set(p("best_effort_topics", [""]).value) - {""}
         depth = int(p("qos_depth", 100).value)
         flush_period = float(p("flush_period", 1.0).value)
+        max_backlog_mb = float(p("max_backlog_mb", 512.0).value)
         self.flush_topics = set(p("flush_topics", [""]).value) - {""}
         topics, types = [t for t in topics if t], [t for t in types if t]
         if not topics or len(topics) != len(types):
             raise ConfigError("parameters 'topics' and 'types' must be non-empty lists of the same length")
-        if flush_period <= 0:
-            raise ConfigError("parameter 'flush_period' must be > 0")
+        if flush_period <= 0 or max_backlog_mb <= 0:
+            raise ConfigError("parameters 'flush_period' and 'max_backlog_mb' must be > 0")
         classes = {topic: message_class(msgtype) for topic, msgtype in zip(topics, types)}
         qos = {
             topic: QoSProfile(
@@ -75,6 +78,7 @@ class RecorderNode(Node):
         self.writer = ThreadedBagWriter(
             unique_bag_path(bag_dir, bag_name), storage,
             [(topic, msgtype, [bag_qos(qos[topic])]) for topic, msgtype in zip(topics, types)],
+            max_backlog=int(max_backlog_mb * 2**20),
         )
         self.get_logger().info(f"recording {len(topics)} topics to {self.writer.path}")
         for topic in topics:
@@ -85,7 +89,11 @@ class RecorderNode(Node):
 
     def record(self, topic: str, data: bytes) -> None:
         """Queue one serialized message, stamped with its receive time (system clock, like ros2 bag)."""
-        self._guarded(lambda: self.writer.write(topic, time.time_ns(), data, flush=topic in self.flush_topics))
+        def write() -> None:
+            if not self.writer.write(topic, time.time_ns(), data, flush=topic in self.flush_topics):
+                self.get_logger().warning(f"the disk is behind ({self.writer.max_backlog >> 20} MB queued): "
+                                          f"dropping messages of {topic}", throttle_duration_sec=10.0)
+        self._guarded(write)
 
     def _guarded(self, call) -> None:
         """Make a writer call; a write error ends the node with one line and EXIT_DISK_FULL."""
@@ -114,6 +122,9 @@ class RecorderNode(Node):
         else:
             self.get_logger().info(f"closed {self.writer.path}: " +
                                    ", ".join(f"{t} {n}" for t, n in self.writer.counts.items()))
+            if self.writer.dropped:
+                self.get_logger().warning("dropped while the disk was behind: " +
+                                          ", ".join(f"{t} {n}" for t, n in self.writer.dropped.items()))
         super().destroy_node()
 
 

@@ -28,13 +28,17 @@ def alive(pid: int) -> bool:
 
 
 class Launch:
-    """`cassl launch` in a child process, its output collected line by line."""
+    """`cassl launch` in a child process, its output collected line by line. One a test leaves running (it
+    failed before stopping it) is killed after the test, and its nodes with it (PR_SET_PDEATHSIG)."""
+
+    started: list[subprocess.Popen] = []
 
     def __init__(self, graph: Path, env: dict, run_dir: Path, *extra: str) -> None:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "cassl.cli", "launch", str(graph), "--run-dir", str(run_dir), *extra],
             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )
+        Launch.started.append(self.process)
         self.lines: list[str] = []
         self.errors: list[str] = []
         self.readers = [threading.Thread(target=lambda s=stream, k=sink: k.extend(iter(s.readline, "")), daemon=True)
@@ -62,6 +66,16 @@ class Launch:
 
     def output(self) -> str:
         return "".join(self.lines + self.errors)
+
+
+@pytest.fixture(autouse=True)
+def no_launcher_left():
+    yield
+    while Launch.started:
+        process = Launch.started.pop()
+        if process.poll() is None:
+            process.kill()
+            process.wait(30)
 
 
 def write_graph(tmp_path: Path, nodes: list[dict]) -> Path:

@@ -78,12 +78,19 @@ class ThreadedBagWriter:
 
     sqlite3 connections only work in the thread that made them, and disk writes should not hold up
     DDS callbacks, so callbacks only enqueue. A write error stops the thread and is raised by the
-    next call.
+    next call. When the disk falls behind, at most `max_backlog` bytes wait: beyond that a message is
+    dropped (counted in `dropped`, by topic) unless it is flushed (the records that must be kept), so a
+    slow disk costs camera frames, not the machine's memory.
     """
 
     _FLUSH, _CLOSE = object(), object()
 
-    def __init__(self, path: Path, storage: str, topics: list[tuple[str, str, list[Qos]]]) -> None:
+    def __init__(self, path: Path, storage: str, topics: list[tuple[str, str, list[Qos]]],
+                 max_backlog: int = 512 * 2**20) -> None:
+        self.max_backlog = max_backlog
+        self.dropped: dict[str, int] = {}
+        self._backlog = 0  # bytes queued and not written yet
+        self._lock = threading.Lock()
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._error: BaseException | None = None
         ready: queue.SimpleQueue = queue.SimpleQueue()
@@ -102,9 +109,16 @@ class ThreadedBagWriter:
     def counts(self) -> dict[str, int]:
         return dict(self._writer.counts)
 
-    def write(self, topic: str, timestamp_ns: int, data: bytes, flush: bool = False) -> None:
+    def write(self, topic: str, timestamp_ns: int, data: bytes, flush: bool = False) -> bool:
+        """Queue a message; False when it was dropped (the backlog is full and it is not flushed)."""
         self._check()
+        with self._lock:
+            if not flush and self._backlog + len(data) > self.max_backlog:
+                self.dropped[topic] = self.dropped.get(topic, 0) + 1
+                return False
+            self._backlog += len(data)
         self._queue.put((topic, timestamp_ns, data, flush))
+        return True
 
     def flush(self) -> None:
         self._check()
@@ -140,6 +154,8 @@ class ThreadedBagWriter:
                     writer.write(topic, timestamp_ns, data)
                     if flush:
                         writer.flush()
+                    with self._lock:
+                        self._backlog -= len(data)
         except BaseException as exc:  # disk full, I/O error: keep what is written, report on the next call
             self._error = exc
         try:
