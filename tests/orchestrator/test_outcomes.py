@@ -62,15 +62,17 @@ class FakeGraph:
                        "change_grasping_mode": lambda r: ChangeGraspingMode.Response(success=True)}
 
     def _joint_states(self) -> None:
-        """Joint states and the hand's status at 20 Hz and a camera frame a second, as the drivers publish them."""
+        """Joint states and the hand's status at 20 Hz and a camera frame a second, as the drivers publish them
+        (with perception's detections of each frame)."""
         rgb = np.zeros((480, 640, 3), np.uint8)
         while not self.stop.wait(0.05):
             self.clock += 0.05
             self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
                                                        position=[float(v) for v in self.q]))
             self.executor.sensors.on_hand_status(self._hand_status())
-            if round(self.clock * 20) % 20 == 0:
+            if round(self.clock * 20) % 20 == 0:  # a frame, and perception's (empty) detections of it
                 self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
+                self.executor.sensors.on_detections(DetectedObjects(header=_header(self.clock)))
 
     # the call layer's interface
     def service(self, client, request, timeout=None):

@@ -104,12 +104,13 @@ def _grip(position: float, effort: float) -> GripperCommand.Goal:
     return goal
 
 
-def _hand_status(node, spin_until) -> Status:
-    """The hand's status as published from now on (a few, so none sent before the call counts)."""
+def _hand_status(node, spin_until, settled=lambda status: True) -> Status:
+    """The hand's status as published from now on (from the third, so none sent before the call counts), once
+    `settled` holds for it (fingers still moving after a goal ended: the sim runs on between goals here)."""
     statuses: list[Status] = []
     sub = node.create_subscription(Status, "/gripper/status", statuses.append, 10)
     try:
-        assert spin_until(node, lambda: len(statuses) >= 3, 10)
+        assert spin_until(node, lambda: len(statuses) >= 3 and settled(statuses[-1]), 10), statuses[-1:]
     finally:
         node.destroy_subscription(sub)
     return statuses[-1]
@@ -197,8 +198,9 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
 
     closed = _call_action(ros_node, spin_until, hand, _grip(1.0, 0.3))
     assert closed.position > 0.5 and closed.effort == pytest.approx(0.3) and closed.reached_goal
-    status = _hand_status(ros_node, spin_until)  # nothing between the fingers up here
-    assert _finger_codes(status) == [ObjectDetectionStatus.AT_REQUESTED_POSITION] * 3
+    at_position = [ObjectDetectionStatus.AT_REQUESTED_POSITION] * 3  # nothing between the fingers up here
+    status = _hand_status(ros_node, spin_until, lambda st: ObjectDetectionStatus.MOVING not in _finger_codes(st))
+    assert _finger_codes(status) == at_position
     assert min(status.finger_a_position, status.finger_b_position, status.finger_c_position) > 128
     wide = spin_until.call(ros_node, mode, ChangeGraspingMode.Request(mode=GraspingMode(mode=GraspingMode.WIDE)), 20)
     assert wide.success  # the hand re-opens on a mode change

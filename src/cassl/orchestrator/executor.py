@@ -237,9 +237,11 @@ class GraphExecutor:
         learn the background again."""
         self.seen = self.respawns.count()
         self.sensors.forget()
-        # a camera frame of the new sim too: perception drops the old ones on it
-        wait_until_up(lambda: [name for name, up in {**self.ready(), "a camera frame": bool(self.sensors.rgb)}.items()
-                               if not up],
+        # and perception's detections of a frame of the camera as it is now: until perception has seen one, the
+        # frames it keeps can be the old sim's, stamped later than the new sim's reset, and would be learned
+        streams = lambda: {"a camera frame": bool(self.sensors.rgb),  # noqa: E731
+                           "perception of the new frames": self.sensors.perception_current()}
+        wait_until_up(lambda: [name for name, up in {**self.ready(), **streams()}.items() if not up],
                       self.startup_timeout, f"the graph is not back {self.startup_timeout:g} s after a respawn")
         self.background_stale = True
 

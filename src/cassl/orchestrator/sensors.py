@@ -103,6 +103,12 @@ class Sensors:
         return self.wait(lambda: self.joints if self.joints is not None and stamp_of(self.joints) > t else None,
                          timeout)
 
+    def perception_current(self) -> bool:
+        """Whether a detection (of any objects) is stamped within the clock: perception has processed a frame of
+        the camera as it is now, not only the frames of a sim that restarted since."""
+        with self._changed:
+            return any(0.0 < stamp <= self.clock for stamp in self.detections)
+
     def hand_status_after(self, count: int, timeout: float) -> Status | None:
         """The hand's status once `count` of them have come (count them from `hand_statuses`)."""
         return self.wait(lambda: self.hand_status if self.hand_statuses >= count else None, timeout)
