@@ -594,8 +594,8 @@ class SimWorldNode(Node):
         g, status = self.world.gripper, Status()
         low, high = rd.PROXIMAL_RANGE
         stopped, echo = g.stopped_on_something(), 255 if g.closing else 0
-        states = self._joint_states_of([fg.proximal for fg in g.fingers])
-        for fg, (angle, rate, _, torque) in zip(g.fingers, states):
+        states = self.world.pb.getJointStates(self.world.robot, [fg.proximal for fg in g.fingers])
+        for fg, (angle, rate, _, torque) in zip(g.fingers, states):  # position, velocity, reactions, motor torque
             if fg.name in stopped:
                 code = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if g.closing else (
                     ObjectDetectionStatus.OBJECT_DETECTED_OPENING)
@@ -614,10 +614,6 @@ class SimWorldNode(Node):
         status.scissor_object_detection.status = ObjectDetectionStatus.AT_REQUESTED_POSITION
         status.mode.mode = ROBOTIQ_MODES[g.mode]
         return status
-
-    def _joint_states_of(self, joints: list[int]) -> list[tuple]:
-        """(position, velocity, reaction forces, applied torque) of the robot's `joints` (under the lock)."""
-        return [(s[0], s[1], s[2], s[3]) for s in self.world.pb.getJointStates(self.world.robot, joints)]
 
     # ---- scene --------------------------------------------------------------------------------------------
     def _scene(self, request, response):

@@ -140,10 +140,10 @@ class FakeGraph:
     def _hand_status(self) -> Status:
         """The hand's status as its driver sends it: closed on something, or at the requested position."""
         on_object = self.closed and self.fingers_stop_on_something
+        code = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if on_object else ObjectDetectionStatus.AT_REQUESTED_POSITION
         status = Status()
         for f in "abc":
-            getattr(status, f"finger_{f}_object_detection").status = (
-                ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if on_object else ObjectDetectionStatus.AT_REQUESTED_POSITION)
+            getattr(status, f"finger_{f}_object_detection").status = code
         return status
 
 

@@ -210,7 +210,8 @@ class GraphExecutor:
                 f"{ns}/planner/plan": self.planner.service_is_ready(), f"{ns} arm action": self.arm.server_is_ready(),
                 f"{ns} guarded_move action": self.guarded.server_is_ready(),
                 f"{ns} gripper action": self.gripper.server_is_ready(),
-                f"{ns}/gripper/change_grasping_mode": self.grasping_mode.service_is_ready(), f"{ns}/joint_states": s.joints is not None,
+                f"{ns}/gripper/change_grasping_mode": self.grasping_mode.service_is_ready(),
+                f"{ns}/joint_states": s.joints is not None,
                 f"{ns} camera_info": s.info is not None}
 
     def run_trial(self, trial: PlannedTrial, sampling: Sampling) -> TrialRecord:
