@@ -206,7 +206,7 @@ class SimWorldNode(Node):
             due = [stream.due(now, wall, fast) for stream in streams]
             due[0] = due[0] and not fast  # no frames while fast-forwarding: rendering costs more than the motion
             try:
-                self._tick(*due)
+                due[0] = self._tick(*due)
             except RCLError:  # the context went down under us (shutdown): stop quietly
                 break
             for stream, was_due in zip(streams, due):
@@ -233,7 +233,7 @@ class SimWorldNode(Node):
         due = [stream.due(now, wall, False) for stream in streams]
         if any(due):
             try:
-                self._tick(*due, step=False)
+                due[0] = self._tick(*due, step=False)
             except RCLError:
                 self.running = False
                 return wall0, sim0
@@ -271,11 +271,14 @@ class SimWorldNode(Node):
             raise outcome[0]
         return outcome[0]
 
-    def _tick(self, camera: bool, joints: bool, clock: bool, step: bool = True) -> None:
-        """Publish what is due (stamped with the sim time before the step), then one physics step."""
+    def _tick(self, camera: bool, joints: bool, clock: bool, step: bool = True) -> bool:
+        """Publish what is due (stamped with the sim time before the step), then one physics step. Returns
+        whether a frame went out: none while fast-forwarding a goal, decided under the lock, as a goal that
+        started since the loop looked is already moving (a frame then would shift later frames' noise)."""
         frame = None
         with self.lock:
             now = self.world.time
+            camera = camera and not (self.fast_forward_motions and (self.busy_arm or self.busy_gripper))
             if clock:
                 self.clock_pub.publish(Clock(clock=time_msg(now)))
             if joints:
@@ -290,6 +293,7 @@ class SimWorldNode(Node):
                 self._check_watches()
         if frame is not None:
             self._publish_frame(frame, now)
+        return camera
 
     def _publish_joints(self, now: float) -> None:
         names, pos, vel, eff = self.world.joint_states()

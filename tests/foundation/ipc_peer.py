@@ -3,9 +3,15 @@
 - subscribes /ipc/controls (GraspControls) and publishes each as a GraspTrial on /ipc/trials;
 - serves /ipc/policy (GetGraspPolicy): answers with the request's bbox centre as the patch;
 - serves the /ipc/arm action (ExecuteTrajectory): two feedback messages, then a result.
+
+It prints READY once all of them exist: `start_peer` waits for that line, so a test never signals a peer that
+is still importing rclpy (a SIGINT then can leave it hanging or exit it with an error).
 """
 
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import rclpy
 from cassl_msgs.action import ExecuteTrajectory
@@ -14,6 +20,22 @@ from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionServer
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+
+READY = "ipc_peer ready"
+
+
+def start_peer(env: dict[str, str], log_path: Path, timeout: float = 30.0) -> subprocess.Popen:
+    """Start a peer in its own session, its output in log_path; return once it has printed READY."""
+    with log_path.open("w") as log:
+        process = subprocess.Popen([sys.executable, __file__], env=env, stdout=log, stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+    deadline = time.monotonic() + timeout
+    while READY not in log_path.read_text():
+        if process.poll() is not None or time.monotonic() > deadline:
+            process.kill()
+            raise AssertionError(f"the IPC peer did not come up (exit {process.poll()}): {log_path.read_text()}")
+        time.sleep(0.05)
+    return process
 
 
 def main() -> None:
@@ -45,10 +67,15 @@ def main() -> None:
     ActionServer(node, ExecuteTrajectory, "/ipc/arm", on_arm, callback_group=ReentrantCallbackGroup())
     executor = MultiThreadedExecutor()
     executor.add_node(node)
+    print(READY, flush=True)
     try:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 if __name__ == "__main__":

@@ -1,9 +1,6 @@
 """cassl_msgs messages, a service and an action between two processes over DDS."""
 
 import signal
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from cassl_msgs.action import ExecuteTrajectory
@@ -12,16 +9,19 @@ from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-PEER = Path(__file__).with_name("ipc_peer.py")
+from ipc_peer import start_peer
 
 
 @pytest.fixture
 def peer(ros_env, tmp_path):
-    log = (tmp_path / "peer.log").open("w")
-    process = subprocess.Popen([sys.executable, str(PEER)], env=ros_env, stdout=log, stderr=subprocess.STDOUT)
+    process = start_peer(ros_env, tmp_path / "peer.log")
     yield process
     process.send_signal(signal.SIGINT)
-    assert process.wait(10) == 0
+    try:
+        assert process.wait(30) == 0, (tmp_path / "peer.log").read_text()
+    finally:
+        if process.poll() is None:  # leave no peer in a domain a later test reuses
+            process.kill()
 
 
 def test_topic_service_and_action_across_processes(peer, ros_node, spin_until):

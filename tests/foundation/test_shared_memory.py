@@ -3,15 +3,12 @@
 import fcntl
 import os
 import signal
-import subprocess
-import sys
 from pathlib import Path
 
 from cassl_msgs.srv import GetGraspPolicy
+from ipc_peer import start_peer
 
 from cassl.ros_env import SHM_DIR, remove_stale_shared_memory
-
-PEER = Path(__file__).with_name("ipc_peer.py")
 
 
 def _touch(directory: Path, *names: str) -> None:
@@ -44,22 +41,30 @@ def _shm() -> set[str]:
     return set(os.listdir(SHM_DIR))
 
 
-def _start_peer(ros_env, tmp_path, ros_node, spin_until, name: str) -> tuple[subprocess.Popen, set[str]]:
-    """Start an IPC peer and return it with the /dev/shm files that appeared while it joined the graph."""
-    before = _shm()
-    count = ros_node.get_node_names().count("ipc_peer")
-    log = (tmp_path / f"{name}.log").open("w")
-    process = subprocess.Popen([sys.executable, str(PEER)], env=ros_env, stdout=log, stderr=subprocess.STDOUT,
-                               start_new_session=True)
-    assert spin_until(ros_node, lambda: ros_node.get_node_names().count("ipc_peer") > count, 30)
-    return process, _shm() - before
+def _owned_by(pid: int) -> set[str]:
+    """The /dev/shm files of the Fast DDS segments and ports whose lock files only `pid` holds (read from
+    /proc/locks, so other processes on the machine, a study's nodes say, do not count)."""
+    holders: dict[int, set[int]] = {}
+    for fields in (line.split() for line in Path("/proc/locks").read_text().splitlines()):
+        if fields[1] == "FLOCK":  # "1: FLOCK ADVISORY WRITE <pid> <major>:<minor>:<inode> 0 EOF"
+            holders.setdefault(int(fields[5].rsplit(":", 1)[1]), set()).add(int(fields[4]))
+    names, owners = _shm(), {}
+    for name in names:
+        if name.endswith(("_el", "_sl")):
+            try:
+                owners.setdefault(name[:-3], set()).update(holders.get((SHM_DIR / name).stat().st_ino, set()))
+            except FileNotFoundError:  # removed meanwhile
+                continue
+    return {file for base, pids in owners.items() if pids == {pid}
+            for file in (base, f"{base}_el", f"{base}_sl", f"sem.{base}_mutex") if file in names}
 
 
 def test_a_killed_nodes_segment_and_port_are_removed_and_a_living_nodes_keep_working(
         ros_env, tmp_path, ros_node, spin_until):
     client = ros_node.create_client(GetGraspPolicy, "/ipc/policy")
-    killed, killed_files = _start_peer(ros_env, tmp_path, ros_node, spin_until, "killed")
-    living, living_files = _start_peer(ros_env, tmp_path, ros_node, spin_until, "living")
+    killed = start_peer(ros_env, tmp_path / "killed.log")
+    living = start_peer(ros_env, tmp_path / "living.log")
+    killed_files, living_files = _owned_by(killed.pid), _owned_by(living.pid)
     try:
         assert any(name.endswith("_el") for name in killed_files), killed_files  # SHM is in use
         os.killpg(killed.pid, signal.SIGKILL)
@@ -72,5 +77,11 @@ def test_a_killed_nodes_segment_and_port_are_removed_and_a_living_nodes_keep_wor
         assert client.wait_for_service(timeout_sec=10)
         assert spin_until.call(ros_node, client, GetGraspPolicy.Request(), 20) is not None
     finally:
+        if killed.poll() is None:  # the test failed before the kill: leave no peer in a domain reused later
+            os.killpg(killed.pid, signal.SIGKILL)
         living.send_signal(signal.SIGINT)
-        assert living.wait(10) == 0
+        try:
+            assert living.wait(30) == 0, (tmp_path / "living.log").read_text()
+        finally:
+            if living.poll() is None:
+                os.killpg(living.pid, signal.SIGKILL)
