@@ -26,17 +26,24 @@ COMMANDS = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every command listed and `command`'s arguments: only its module is imported (the
+    experiment's pull in torch, SALib and matplotlib: seconds a `cassl launch` or `cassl bag` need not pay)."""
     parser = argparse.ArgumentParser(prog="cassl", description="CASSL grasp learning on a ROS 2 node graph.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, summary) in COMMANDS.items():
-        command = importlib.import_module(module)
-        command.add_arguments(sub.add_parser(name, help=summary, description=command.__doc__))
+        if name == command:
+            imported = importlib.import_module(module)
+            imported.add_arguments(sub.add_parser(name, help=summary, description=imported.__doc__))
+        else:
+            sub.add_parser(name, help=summary, add_help=False)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), None)  # `cassl` takes no option but --help
+    args = build_parser(command).parse_args(argv)
     try:
         return importlib.import_module(COMMANDS[args.command][0]).run(args)
     except ConfigError as exc:
