@@ -10,8 +10,10 @@
     current_bag: ""            # the bag this launch's recorder writes (not read back)
     replan_budget: 5.0         # s: a plan that ran out of time (RESULT_NO_PLAN) is asked once more with this budget
     startup_timeout: 120.0     # s to wait for every service, action and stream of the graph
+    judge: scene               # scene: the sim's truth (the object rose by half the lift, /sim/scene);
+                               # sensed: what a real robot senses (the hand's status, the depth where the object stood)
     # seconds per try of each call (then profile trial.retries more tries; each capped at trial.timeout_s)
-    timeout_scene: 15.0        # /sim/scene RESET, PLACE
+    timeout_placement: 15.0    # placement RESET, PLACE; the scene judge's /sim/scene (not capped: a person may place)
     timeout_learn_background: 15.0  # /perception/learn_background
     timeout_detection: 5.0     # a camera frame after the reset; detections after the placement
     timeout_policy: 10.0       # /policy/get_grasp, /policy/load

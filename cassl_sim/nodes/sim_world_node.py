@@ -123,7 +123,8 @@ def validate_trajectory(names, points) -> tuple[str, tuple[list[float], list[lis
 
 
 class SimWorldNode(Node):
-    """The simulated Fetch: head camera, /joint_states, arm and gripper actions, /sim/scene and /clock."""
+    """The simulated Fetch: head camera, /joint_states, arm and gripper actions, /sim/scene (also served as
+    `placement`, the trial's placement step) and /clock."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("sim_world", **kwargs)
@@ -169,6 +170,8 @@ class SimWorldNode(Node):
                                             self._change_grasping_mode, callback_group=group)
         self.status_pub = self.create_publisher(Status, "gripper/status", 10)
         self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
+        # the orchestrator's placement step, which a person answers on a real robot (`cassl placement`)
+        self.placement_srv = self.create_service(SceneCommand, "placement", self._scene, callback_group=group)
         for object_id in initial:
             objects.get(object_id)  # unknown ids fail here, before the world starts
         self.running = True

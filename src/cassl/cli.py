@@ -22,6 +22,7 @@ COMMANDS = {
     "analyze": ("cassl.commands.analyze", "sensitivity indices and curriculum from the trial records in bags"),
     "train": ("cassl.commands.train", "train a policy checkpoint on the trial records in bags"),
     "replay": ("cassl.commands.replay", "publish a bag's camera topics back into the graph"),
+    "placement": ("cassl.commands.placement", "answer the placement step at the console (a real robot)"),
     "report": ("cassl.commands.report", "tables and figures of a run folder (report.md, report.json, PNGs)"),
 }
 

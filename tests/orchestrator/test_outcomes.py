@@ -1,8 +1,8 @@
 """A trial's failures mapped to its outcome: GraphExecutor on a fake call layer (scripted answers of the
-scene, perception, policy, planner, arm and gripper; no other node runs). Each test breaks one answer and
+placement, perception, policy, planner, arm and gripper; no other node runs). Each test breaks one answer and
 checks the recorded outcome: the planner's result codes, the arm's collision and tracking errors, a miss,
-a slip at the threshold, no detection, a node that never answers, an exception, the re-plan and the lift's
-shoulder fallback."""
+a slip at the threshold, no detection, a placement of the wrong object, a node that never answers, an
+exception, the re-plan, the lift's shoulder fallback and both judges."""
 
 from __future__ import annotations
 
@@ -53,16 +53,17 @@ class FakeGraph:
         self.clock = 10.0
         self.stop = threading.Event()
         self.fingers_stop_on_something, self.closed = True, False
+        self.lifted, self.object_stays = False, False  # the sensed judge's depth after the lift: changed or not
         self.joints = threading.Thread(target=self._joint_states, daemon=True)  # as the arm driver at 20 Hz
         self.joints.start()
-        self.answer = {"scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
+        self.answer = {"placement": self.scene, "scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
                        "get_grasp": self.policy, "load": lambda r: LoadPolicy.Response(success=True),
                        "plan": self.plan, "arm": self.arm, "guarded_move": self.guarded_move,
                        "gripper": self.gripper,
                        "change_grasping_mode": lambda r: ChangeGraspingMode.Response(success=True)}
 
     def _joint_states(self) -> None:
-        """Joint states and the hand's status at 20 Hz and a camera frame a second, as the drivers publish them
+        """Joint states and the hand's status at 20 Hz and camera frames at 5 Hz, as the drivers publish them
         (with perception's detections of each frame)."""
         rgb = np.zeros((480, 640, 3), np.uint8)
         while not self.stop.wait(0.05):
@@ -70,9 +71,17 @@ class FakeGraph:
             self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
                                                        position=[float(v) for v in self.q]))
             self.executor.sensors.on_hand_status(self._hand_status())
-            if round(self.clock * 20) % 20 == 0:  # a frame, and perception's (empty) detections of it
+            if round(self.clock * 20) % 4 == 0:  # a frame at 5 Hz, and perception's (empty) detections of it
                 self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
+                self.executor.sensors.on_depth(to_image_msg(self._depth(), "32FC1", "camera", time_msg(self.clock)))
                 self.executor.sensors.on_detections(DetectedObjects(header=_header(self.clock)))
+
+    def _depth(self) -> np.ndarray:
+        """1 m everywhere; after the lift, 1.2 m in the object's box unless the object stayed."""
+        depth = np.ones((480, 640), np.float32)
+        if self.lifted and not self.object_stays:
+            depth[220:250, 300:340] = 1.2
+        return depth
 
     # the call layer's interface
     def service(self, client, request, timeout=None):
@@ -90,7 +99,7 @@ class FakeGraph:
     def scene(self, request):
         sensors = self.executor.sensors
         if request.command == SceneCommand.Request.RESET:
-            self.q = np.array(rd.HOME)
+            self.q, self.lifted, self.closed = np.array(rd.HOME), False, False
             return SceneCommand.Response(success=True, stamp=time_msg(self.clock))
         if request.object_ids:  # the placement: its first frame and detections
             now = self.clock
@@ -101,7 +110,8 @@ class FakeGraph:
             obj = DetectedObject(id=0, mask_area=900, height_pc=OBJECT_Z, table_height=0.70)
             obj.bbox.x_offset, obj.bbox.y_offset, obj.bbox.width, obj.bbox.height = 300, 220, 40, 30
             sensors.on_detections(DetectedObjects(header=_header(now), objects=[obj]))
-            return SceneCommand.Response(success=True, stamp=time_msg(now), poses=[_pose(OBJECT_Z)])
+            return SceneCommand.Response(success=True, stamp=time_msg(now), object_ids=list(request.object_ids),
+                                         poses=[_pose(OBJECT_Z)])
         return SceneCommand.Response(success=True, stamp=time_msg(self.clock), poses=[_pose(OBJECT_Z + self.rise)])
 
     def policy(self, request):
@@ -126,6 +136,7 @@ class FakeGraph:
 
     def arm(self, goal):  # control_msgs/FollowJointTrajectory
         self.q = np.array(goal.trajectory.points[-1].positions)
+        self.lifted = self.closed  # an arm motion after the close is the lift
         return FollowJointTrajectory.Result(error_code=FollowJointTrajectory.Result.SUCCESSFUL)
 
     def guarded_move(self, goal):
@@ -184,7 +195,8 @@ def run(graph, sampling=Sampling("greedy")) -> GraspTrial:
 def test_a_trial_that_goes_well_is_a_success(graph):
     msg = run(graph)
     assert (msg.success, msg.outcome) == (True, GraspTrial.OUTCOME_SUCCESS), msg.failure_detail
-    assert graph[1].calls[:4] == ["scene", "learn_background", "scene", "get_grasp"]
+    assert graph[1].calls[:4] == ["placement", "learn_background", "placement", "get_grasp"]
+    assert graph[1].calls[-1] == "scene"  # the scene judge asks the sim where the object is
 
 
 @pytest.mark.parametrize("result, outcome", [
@@ -299,7 +311,7 @@ def test_no_detection_after_the_placement(graph):
             graph[0].sensors.detections.clear()  # perception saw nothing
         return response
 
-    fake.answer["scene"] = scene
+    fake.answer["placement"] = scene
     msg = run(graph)
     assert msg.outcome == GraspTrial.OUTCOME_NO_DETECTION and "no object detected" in msg.failure_detail
 
@@ -357,3 +369,62 @@ def test_a_trial_during_which_a_node_was_respawned_is_run_again_and_recorded_onc
     assert msg.outcome == GraspTrial.OUTCOME_SUCCESS and len(plans) == 2
     assert fake.calls.count("load") == 1  # the model loaded again after the respawn
     assert fake.calls.count("learn_background") == 2  # and the background learned again
+
+
+def test_a_placement_of_another_object_or_a_refused_one_is_an_error(graph):
+    """A person (`cassl placement`) may put another object than the plan's, or none: the trial says so."""
+    fake = graph[1]
+    good = fake.scene
+
+    def other(request):
+        response = good(request)
+        response.object_ids = ["rand_020"] if request.object_ids else []
+        return response
+
+    fake.answer["placement"] = other
+    msg = run(graph)
+    assert msg.outcome == GraspTrial.OUTCOME_ERROR
+    assert msg.failure_detail == "placement: asked for rand_010, the answer is for rand_020"
+    fake.published.clear()
+    fake.answer["placement"] = lambda r: SceneCommand.Response(success=False, message="the operator skipped it")
+    assert run(graph).failure_detail == "placement: the operator skipped it"
+
+
+@pytest.fixture
+def sensed(graph, monkeypatch):
+    """The sensed judge, the object's mask taken as its box (cassl.robot.judge.object_mask is tested apart)."""
+    executor, fake = graph
+    executor.judge = "sensed"
+
+    def box_mask(depth, bbox, *args):
+        x, y, w, h = bbox
+        mask = np.zeros(depth.shape, bool)
+        mask[y:y + h, x:x + w] = True
+        return mask
+
+    monkeypatch.setattr(executor_module, "object_mask", box_mask)
+    return graph
+
+
+def test_the_sensed_judge_needs_a_finger_on_the_object_and_its_place_changed(sensed):
+    executor, fake = sensed
+    msg = run(sensed)
+    assert msg.outcome == GraspTrial.OUTCOME_SUCCESS, msg.failure_detail
+    assert "scene" not in fake.calls  # nothing asks the sim
+    fake.published.clear()
+    fake.object_stays = True
+    msg = run(sensed)
+    assert msg.outcome == GraspTrial.OUTCOME_SLIPPED
+    assert msg.failure_detail == "object lost during lift: 3 finger(s) on something, 0% of the object's pixels changed"
+    fake.published.clear()
+    fake.object_stays, good = False, fake.arm
+
+    def dropped(goal):  # the lift: the fingers close on nothing as the object falls
+        result = good(goal)
+        fake.fingers_stop_on_something = not fake.lifted
+        return result
+
+    fake.answer["arm"] = dropped
+    msg = run(sensed)
+    assert msg.outcome == GraspTrial.OUTCOME_SLIPPED
+    assert msg.failure_detail == "object lost during lift: no finger stopped on anything after the lift"

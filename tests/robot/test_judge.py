@@ -1,10 +1,14 @@
 """The judge without a simulator (cassl.robot.judge) on depth images: an object lifted, one left in place
-with a finger still on it, one hidden behind the raised hand, noise, no valid readings, bad input."""
+with a finger still on it, one hidden behind the raised hand, noise, no valid readings, bad input; the
+object's pixels from its box over the head camera's view of the table."""
 
 import numpy as np
 import pytest
 
-from cassl.robot.judge import JudgeConfig, judge, moved_share
+from cassl.perception.geometry import Camera
+from cassl.robot import description as rd
+from cassl.robot.camera import Intrinsics
+from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
 
 TABLE, TOP = 1.00, 0.94  # m from the camera: the table, and the top of a 6 cm object on it
 
@@ -61,3 +65,23 @@ def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="differ"):
         moved_share(mask[:10], before, after)
     assert JudgeConfig(min_fingers=0).check() and JudgeConfig(moved_share=1.5).check() and not JudgeConfig().check()
+
+
+def test_the_objects_pixels_are_those_of_its_box_standing_above_the_table():
+    """The head camera over a table at 0.70 m with a 4 cm box on it: the mask is the box's top and sides, not
+    the table around it in the detection's box, nor pixels without a reading."""
+    i = Intrinsics()
+    position, rotation = rd.camera_pose()
+    camera = Camera(i.fx, i.fy, i.cx, i.cy, position, rotation)
+    vs, us = np.indices((i.height, i.width), dtype=float)
+    rays = np.stack([(us - i.cx) / i.fx, (vs - i.cy) / i.fy, np.ones_like(us)], axis=-1) @ rotation.T
+    table = (0.70 - position[2]) / rays[..., 2]  # z-depth of the table plane along each pixel's ray
+    top = (0.74 - position[2]) / rays[..., 2]
+    on_table = camera.points(us, vs, table)
+    inside = (np.abs(on_table[..., 0] - 0.65) < 0.03) & (np.abs(on_table[..., 1]) < 0.03)  # the box's footprint
+    depth = np.where(inside, top, table).astype(np.float32)
+    ys, xs = np.nonzero(inside)
+    bbox = (xs.min() - 10, ys.min() - 10, xs.max() - xs.min() + 21, ys.max() - ys.min() + 21)  # with table around
+    depth[ys[0], xs[0]] = np.nan
+    mask = object_mask(depth, bbox, camera, 0.70)
+    assert mask.sum() == inside.sum() - 1 and not (mask & ~inside).any()

@@ -142,6 +142,12 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
     assert _xyz(unchanged.poses[0]) == pytest.approx(_xyz(again.poses[0]), abs=1e-4)
     bad_scene = scene_call(command=SceneCommand.Request.PLACE, object_ids=["no_such_object"])
     assert not bad_scene.success and "no_such_object" in bad_scene.message
+    placement = ros_node.create_client(SceneCommand, "/placement")  # the trial's placement step, answered alike
+    assert placement.wait_for_service(timeout_sec=10)
+    asked = spin_until.call(ros_node, placement, SceneCommand.Request(command=SceneCommand.Request.PLACE,
+                                                                      object_ids=["box_05x05x05"], seed=3), 20)
+    assert asked.object_ids == ["box_05x05x05"]
+    assert _xyz(asked.poses[0]) == pytest.approx(_xyz(placed.poses[0]), abs=1e-4)
 
     home = list(rd.HOME)
     moved = list(home)

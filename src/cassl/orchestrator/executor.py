@@ -1,14 +1,17 @@
 """GraphExecutor: Algorithm 1's TrialExecutor over the graph's services and actions.
 
 One trial, node by node (docs/orchestrator.md has the table, with timeouts and outcomes):
-  sim_world /sim/scene RESET -> perception /perception/learn_background (on the first trial, and after a
-  detection other than one object) -> /sim/scene PLACE -> the first /perception/objects after the placement
+  placement RESET (sim_world, or a person: `cassl placement`) -> perception /perception/learn_background (on
+  the first trial, and after a detection other than one object) -> placement PLACE (the planned object) ->
+  the first /perception/objects after the placement
   -> controls (the design row, or policy_server /policy/get_grasp) -> grasp poses (cassl_planner.grasp) ->
   planner /planner/plan to the pre-grasp (seeded with the trial's seed) -> there on the arm's
   arm_controller/follow_joint_trajectory (control_msgs), while the gripper opens in the controls' mode -> the
   straight approach (IK along the line) on guarded_move, which stops on contact, and a back-off when it
-  stopped on the table -> gripper action CLOSE -> the straight lift and a hold -> judge:
-  did the object rise (sim_world /sim/scene) -> the GraspTrial on /cassl/trials.
+  stopped on the table -> gripper action CLOSE -> the straight lift and a hold -> the judge: `scene`, did the
+  object rise (sim_world /sim/scene, the sim's truth), or `sensed`, what a real robot senses
+  (cassl.robot.judge: the hand's status and the depth where the object stood) -> the GraspTrial on
+  /cassl/trials.
 Every failure ends the trial with its outcome; the record is published all the same. A robot's topics,
 services and actions live under its namespace (`/robot_i`, or the root for a graph of one robot); the
 policy server and /cassl/trials are shared.
@@ -41,7 +44,9 @@ from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.sensors import Sensors
 from cassl.robot import description as rd
 from cassl.robot.camera import Intrinsics
+from cassl.perception.geometry import Camera
 from cassl.robot.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES, effort_of
+from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
 from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl.robot.workcell import canonical_yaw, WORKSPACE
 from cassl.ros_time import duration_msg, time_msg, to_seconds
@@ -78,13 +83,14 @@ HAND_STATUS_AFTER = 3  # hand statuses to wait for after a close: the first coul
 FRAME_QUEUE = 30  # camera images queued a stream: one dropped under load would change a trial's detection
 STAMP_EPSILON = 1e-6  # s: a scene's first frame is stamped at its change's time or later
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
+JUDGES = ("scene", "sensed")  # the sim's truth (the object rose), or what a real robot senses
 
 
 @dataclass(frozen=True)
 class Timeouts:
     """Seconds per try of each call (config/orchestrator.yaml); each is capped at the profile's trial timeout."""
 
-    scene: float = 15.0
+    placement: float = 15.0  # not capped: a person may be placing
     learn_background: float = 15.0
     detection: float = 5.0
     policy: float = 10.0
@@ -93,7 +99,7 @@ class Timeouts:
     gripper: float = 10.0
 
     def capped(self, cap: float) -> "Timeouts":
-        return Timeouts(**{k: min(v, cap) for k, v in vars(self).items()})
+        return Timeouts(**{k: v if k == "placement" else min(v, cap) for k, v in vars(self).items()})
 
 
 class TrialFailed(Exception):
@@ -144,8 +150,11 @@ class GraphExecutor:
 
     def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
                  replan_budget: float = 0.0, namespace: str = "", respawns: RespawnLog | None = None,
-                 startup_timeout: float = 120.0) -> None:
+                 startup_timeout: float = 120.0, judge: str = "scene", judge_config: JudgeConfig = JudgeConfig()) -> None:
+        if judge not in JUDGES:
+            raise ValueError(f"judge must be one of {', '.join(JUDGES)}, not {judge!r}")
         self.session, self.replan_budget, self.robot = session, replan_budget, namespace
+        self.judge, self.judge_config = judge, judge_config
         self.respawns, self.startup_timeout = respawns, startup_timeout
         self.seen = respawns.count() if respawns else 0  # respawn-log lines already dealt with
         self.checkpoint: Path | None = None  # the policy's current model, loaded again after a respawn
@@ -168,7 +177,9 @@ class GraphExecutor:
         node.create_subscription(Status, f"{ns}/gripper/status", s.on_hand_status, 10, callback_group=group)
         node.create_subscription(DetectedObjects, f"{ns}/perception/objects", s.on_detections, 10,
                                  callback_group=group)
-        self.scene = node.create_client(SceneCommand, f"{ns}/sim/scene", callback_group=group)
+        self.placement = node.create_client(SceneCommand, f"{ns}/placement", callback_group=group)
+        self.scene = node.create_client(SceneCommand, f"{ns}/sim/scene", callback_group=group) if judge == "scene" \
+            else None
         self.learn = node.create_client(LearnBackground, f"{ns}/perception/learn_background", callback_group=group)
         self.policy = node.create_client(GetGraspPolicy, "/policy/get_grasp", callback_group=group)
         self.load = node.create_client(LoadPolicy, "/policy/load", callback_group=group)
@@ -205,7 +216,8 @@ class GraphExecutor:
         """Whether each service, action and stream this robot's trials use is up, by name."""
         ns, s = self.robot, self.sensors
         return {"/policy/get_grasp": self.policy.service_is_ready(), "/policy/load": self.load.service_is_ready(),
-                f"{ns}/sim/scene": self.scene.service_is_ready(),
+                f"{ns}/placement": self.placement.service_is_ready(),
+                **({f"{ns}/sim/scene": self.scene.service_is_ready()} if self.scene else {}),
                 f"{ns}/perception/learn_background": self.learn.service_is_ready(),
                 f"{ns}/planner/plan": self.planner.service_is_ready(), f"{ns} arm action": self.arm.server_is_ready(),
                 f"{ns} guarded_move action": self.guarded.server_is_ready(),
@@ -274,7 +286,7 @@ class GraphExecutor:
     # ---- one trial ----------------------------------------------------------------------------------------
     def _trial(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial) -> None:
         t = self.timeouts
-        reset = self._scene(SceneCommand.Request(command=SceneCommand.Request.RESET))
+        reset = self._place(SceneCommand.Request(command=SceneCommand.Request.RESET))
         reset_at = to_seconds(reset.stamp)
         if self.background_stale:
             self._learn_background(reset_at)
@@ -282,8 +294,8 @@ class GraphExecutor:
                                      seed=trial.seed)
         if trial.placement != "random":
             place.poses = [records.yaw_pose(*PLACE_CENTRE, canonical_yaw(trial.placement))]
-        placed = self._scene(place)  # the new scene's first frame may arrive before this answer
-        msg.object_pose = placed.poses[0]
+        placed = self._place(place)  # the new scene's first frame may arrive before this answer
+        msg.object_pose = (placed.poses or place.poses or [msg.object_pose])[0]  # a person gives no pose
         placed_at = time.perf_counter()
         seen = self.sensors.detection_after(to_seconds(placed.stamp) - STAMP_EPSILON, t.detection)
         msg.perception_time = time.perf_counter() - placed_at
@@ -329,9 +341,14 @@ class GraphExecutor:
         if after_close is None:
             raise NodeTimeout(f"no {self.robot}/joint_states after closing within {t.detection:g} s")
         self._move(self._lift(after_close), False, msg, "while lifting", True)
-        rise = self._object_rise(msg.object_pose.position.z)
-        if rise < LIFT_HEIGHT / 2:
-            raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
+        if self.judge == "scene":
+            rise = self._object_rise(msg.object_pose.position.z)
+            if rise < LIFT_HEIGHT / 2:
+                raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
+            return
+        verdict = self._sensed_verdict(obj, depth, intr)
+        if not verdict.success:
+            raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift: {verdict.detail}")
 
     def _learn_background(self, reset_at: float) -> None:
         """Perception learns the empty table from the reset's first frames (the first stamped at `reset_at`):
@@ -342,10 +359,16 @@ class GraphExecutor:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"perception: {learned.message}")
         self.background_stale = False
 
-    def _scene(self, request: SceneCommand.Request) -> SceneCommand.Response:
-        response = self.calls.service(self.scene, request, self.timeouts.scene)
+    def _place(self, request: SceneCommand.Request) -> SceneCommand.Response:
+        """The placement step (RESET: the table cleared and the arm home; PLACE: the planned object put there),
+        answered by the sim or a person; an answer for other objects than asked is an error."""
+        response = self.calls.service(self.placement, request, self.timeouts.placement)
         if not response.success:
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"sim scene: {response.message}")
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"placement: {response.message}")
+        if list(response.object_ids) != list(request.object_ids):
+            asked, answered = ", ".join(request.object_ids) or "an empty table", ", ".join(response.object_ids)
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR,
+                              f"placement: asked for {asked}, the answer is for {answered or 'an empty table'}")
         return response
 
     def _controls(self, trial: PlannedTrial, sampling: Sampling, msg: GraspTrial, rgb: Image,
@@ -450,10 +473,34 @@ class GraphExecutor:
         return lift
 
     def _object_rise(self, placed_z: float) -> float:
-        """The judge: how far the object rose [m], from the sim's scene (a PLACE of no object answers with
-        the poses of what is there)."""
-        scene = self._scene(SceneCommand.Request(command=SceneCommand.Request.PLACE))
+        """The `scene` judge: how far the object rose [m], from the sim's scene (a PLACE of no object answers
+        with the poses of what is there)."""
+        scene = self.calls.service(self.scene, SceneCommand.Request(command=SceneCommand.Request.PLACE),
+                                   self.timeouts.placement)
+        if not scene.success:
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"sim scene: {scene.message}")
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
+
+    def _sensed_verdict(self, obj: DetectedObject, depth_before: Image, intr: Intrinsics):
+        """The `sensed` judge (cassl.robot.judge) after the hold: the fingers the hand's status calls stopped
+        on something, and how much of the object's place on the table reads another depth in a frame
+        stamped after the lift ended."""
+        t = self.timeouts
+        ended = self.sensors.clock
+        status = self.sensors.hand_status_after(self.sensors.hand_statuses + HAND_STATUS_AFTER, t.gripper)
+        after = self.sensors.depth_after(ended, t.detection)
+        if status is None or after is None:
+            raise NodeTimeout(f"no {self.robot}/gripper/status or depth frame after the lift within "
+                              f"{max(t.gripper, t.detection):g} s")
+        closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING
+        fingers = sum(getattr(status, f"finger_{f}_object_detection").status == closing for f in rd.FINGERS)
+        before = from_image_msg(depth_before, "32FC1")
+        camera = Camera(intr.fx, intr.fy, intr.cx, intr.cy, self.camera_position, self.camera_rotation)
+        box = obj.bbox
+        mask = object_mask(before, (box.x_offset, box.y_offset, box.width, box.height), camera, obj.table_height,
+                           self.judge_config)
+        return judge(fingers, moved_share(mask, before, from_image_msg(after, "32FC1"), self.judge_config),
+                     self.judge_config)
 
     def _open_in_mode(self, mode: int, msg: GraspTrial) -> None:
         """The hand's mode (the spread of fingers B and C; a Robotiq hand re-opens on a mode change), then open."""

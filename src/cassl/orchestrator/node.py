@@ -6,7 +6,8 @@ profile's evaluation sets with one checkpoint; study: cassl.experiment.study ove
 study_seeds, sessions seed_S/UNIT), checkpoint (for evaluate), bag_dir (under run_dir),
 current_bag (the bag the recorder of this launch writes, not read back), robots (the robots' namespaces:
 [""] for the one robot of the root namespace, ["/robot_0", "/robot_1", ...] for several), timeout_* (seconds
-per try of each call), replan_budget and startup_timeout.
+per try of each call), replan_budget, startup_timeout and judge (scene: the sim's truth; sensed: what a
+real robot senses, cassl.robot.judge).
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
 Algorithm 1 with a RobotPool of one GraphExecutor per robot; the executor keeps spinning the client
 callbacks meanwhile. When it returns, a timer raises NodeFinished(0); on an exception, the error is logged
@@ -31,7 +32,7 @@ from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experim
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
 from cassl.orchestrator.bags import done_by_session, done_trials
-from cassl.orchestrator.executor import GraphExecutor, Timeouts, wait_until_up
+from cassl.orchestrator.executor import JUDGES, GraphExecutor, Timeouts, wait_until_up
 from cassl.launch.launcher import RESPAWNS
 from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
@@ -79,6 +80,9 @@ class OrchestratorNode(Node):
         self.startup_timeout = float(p("startup_timeout", 120.0).value)
         if min(vars(timeouts).values()) <= 0 or self.startup_timeout <= 0 or replan_budget < 0:
             raise ConfigError("orchestrator: timeout_* and startup_timeout must be > 0, replan_budget >= 0")
+        judge = str(p("judge", "scene").value)
+        if judge not in JUDGES:
+            raise ConfigError(f"orchestrator: judge must be one of {', '.join(JUDGES)}, got {judge!r}")
         robots = [str(v) for v in p("robots", [""]).value]
         if not robots or len(set(robots)) != len(robots) or not all(NAMESPACE.match(ns) for ns in robots):
             raise ConfigError(f"orchestrator: robots must be distinct namespaces ('' or /name...), got {robots}")
@@ -92,7 +96,7 @@ class OrchestratorNode(Node):
 
         respawns = RespawnLog(self.run_dir / RESPAWNS)
         self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, replan_budget, ns,
-                                     respawns, self.startup_timeout) for ns in robots]
+                                     respawns, self.startup_timeout, judge) for ns in robots]
         self.code: int | None = None
         self.create_timer(0.2, self._check_finished)
         self.worker = threading.Thread(target=self._work, name="algorithm1", daemon=True)

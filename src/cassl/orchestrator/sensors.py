@@ -113,6 +113,10 @@ class Sensors:
         """The hand's status once `count` of them have come (count them from `hand_statuses`)."""
         return self.wait(lambda: self.hand_status if self.hand_statuses >= count else None, timeout)
 
+    def depth_after(self, t: float, timeout: float) -> Image | None:
+        """The first depth image stamped after sim time t."""
+        return self.wait(lambda: next((d for s, d in self.depth.items() if s > t), None), timeout)
+
     def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
         """The first detections (one object or more) stamped after sim time t, with their RGB and depth images:
         the earliest such frame, however late the worker looks (later frames carry other camera noise)."""

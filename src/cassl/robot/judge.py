@@ -9,6 +9,8 @@ After the lift and hold a grasp succeeded when both:
   hand is in front of it). An object that stayed, with a fingertip still rubbing on it, keeps its depth.
 The depth change counted is the perception's foreground rule (cassl.perception.background): more than
 `n_sigma` sensor noise sigmas at that range (sigma = `depth_noise_k` z^2), and at least `min_depth_step`.
+Where the perception's own mask is not at hand (the orchestrator gets a detection's box), `object_mask`
+takes the box's pixels standing `min_depth_step` above the table.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from cassl.perception.geometry import Camera
 
 
 @dataclass(frozen=True)
@@ -44,6 +48,18 @@ class Verdict:
         if self.fingers == 0:
             return "no finger stopped on anything after the lift"
         return f"{self.fingers} finger(s) on something, {100 * self.moved:.0f}% of the object's pixels changed"
+
+
+def object_mask(depth: np.ndarray, bbox: tuple[int, int, int, int], camera: Camera, table_height: float,
+                config: JudgeConfig = JudgeConfig()) -> np.ndarray:
+    """The object's pixels in a depth image: inside the box (x, y, width, height [px]), their point more than
+    `min_depth_step` above the table plane (base_link z)."""
+    x, y, w, h = bbox
+    mask = np.zeros(depth.shape, bool)
+    vs, us = np.mgrid[y:y + h, x:x + w]
+    z = camera.points(us.astype(float), vs.astype(float), depth[y:y + h, x:x + w].astype(float))[..., 2]
+    mask[y:y + h, x:x + w] = np.nan_to_num(z, nan=-np.inf) > table_height + config.min_depth_step
+    return mask
 
 
 def moved_share(mask: np.ndarray, depth_before: np.ndarray, depth_after: np.ndarray,
