@@ -265,6 +265,15 @@ class SimWorld:
         return [(c[3], c[9]) for c in self.pb.getContactPoints(bodyA=self.robot, bodyB=other)
                 if c[8] < CONTACT_DISTANCE]
 
+    def hand_force(self) -> np.ndarray:
+        """The force [N] on the hand from what it touches, base_link: the contacts' normal forces summed (what a
+        wrist force sensor reads, less gravity)."""
+        force = np.zeros(3)
+        for c in self.pb.getContactPoints(bodyA=self.robot):
+            if c[3] in self.hand_links and c[2] != self.robot and c[8] < CONTACT_DISTANCE:
+                force += c[9] * np.asarray(c[7])  # along the normal on the other body, towards the hand
+        return force
+
     def touching_contacts(self) -> list[tuple[int, int, float]]:
         """(robot link, other body, normal force [N]) of every touching contact of the robot with something else."""
         return [(c[3], c[2], c[9]) for c in self.pb.getContactPoints(bodyA=self.robot)

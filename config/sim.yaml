@@ -12,3 +12,5 @@
     depth_noise: true        # range-growing depth noise (camera.py)
     use_egl: true            # EGL renderer when the plugin loads, else the tiny renderer
     initial_objects: [""]    # library ids placed at start ("" = none)
+    sim_services: true       # also /sim/scene and guarded_move; false: only a real robot's interfaces (the Fetch's
+                             # arm, the Robotiq hand, the head camera, a wrist force sensor's wrist_wrench) and placement

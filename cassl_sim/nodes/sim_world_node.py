@@ -16,6 +16,9 @@ stepped, so a trial's physics depends only on its commands, never on how long ot
 the gripper is open and the hand touches nothing is followed by setting the joints along it (every robot link
 checked against the table and objects at each point), and a gripper OPEN while the hand touches nothing sets
 the fingers open in the mode's spread (what the sim's own fast trial does).
+With `sim_services` false it serves only what a real robot offers (arm, hand, camera, joint states, the
+hand's force on `wrist_wrench` as a wrist force sensor's) and `placement`, the placement step a person
+answers on a real robot: no /sim/scene, no guarded_move (the guarded_move node then serves it as on a real arm).
 Topics, actions and units: see docs/sim.md.
 """
 
@@ -28,7 +31,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from geometry_msgs.msg import Pose
+from geometry_msgs.msg import Pose, WrenchStamped
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -138,6 +141,7 @@ class SimWorldNode(Node):
         self.pause_between_goals = bool(p("pause_between_goals", False).value)
         self.kinematic_free_space = bool(p("kinematic_free_space", False).value)
         self.depth_noise = bool(p("depth_noise", True).value)
+        sim_services = bool(p("sim_services", True).value)
         use_egl = bool(p("use_egl", True).value)
         initial = [str(v) for v in p("initial_objects", [""]).value if v]
         if self.real_time_factor < 0 or not 0 < self.camera_rate <= 60 or self.joint_state_rate <= 0 \
@@ -156,6 +160,7 @@ class SimWorldNode(Node):
         self.depth_pub = self.create_publisher(Image, "head_camera/depth_registered/image_raw", qos)
         self.info_pub = self.create_publisher(CameraInfo, "head_camera/rgb/camera_info", qos)
         self.joint_pub = self.create_publisher(JointState, "joint_states", 10)
+        self.wrench_pub = self.create_publisher(WrenchStamped, "wrist_wrench", 10)
         self.clock_pub = self.create_publisher(Clock, "clock", 10)
         group = ReentrantCallbackGroup()
         self.arm_server = ActionServer(self, FollowJointTrajectory, "arm_controller/follow_joint_trajectory",
@@ -163,13 +168,15 @@ class SimWorldNode(Node):
                                        cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
         self.guarded_server = ActionServer(self, ExecuteTrajectory, "guarded_move", self._guarded_move,
                                            goal_callback=self._arm_goal,
-                                           cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+                                           cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                           callback_group=group) if sim_services else None
         self.gripper_server = ActionServer(self, GripperCommand, "gripper/gripper_cmd", self._gripper_cmd,
                                            goal_callback=self._gripper_goal, callback_group=group)
         self.mode_srv = self.create_service(ChangeGraspingMode, "gripper/change_grasping_mode",
                                             self._change_grasping_mode, callback_group=group)
         self.status_pub = self.create_publisher(Status, "gripper/status", 10)
-        self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
+        if sim_services:
+            self.scene_srv = self.create_service(SceneCommand, "sim/scene", self._scene, callback_group=group)
         # the orchestrator's placement step, which a person answers on a real robot (`cassl placement`)
         self.placement_srv = self.create_service(SceneCommand, "placement", self._scene, callback_group=group)
         for object_id in initial:
@@ -303,6 +310,10 @@ class SimWorldNode(Node):
         msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
         msg.header.stamp = time_msg(now)
         self.joint_pub.publish(msg)
+        wrench = WrenchStamped()
+        wrench.header.stamp, wrench.header.frame_id = msg.header.stamp, rd.BASE_FRAME
+        wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z = (float(f) for f in self.world.hand_force())
+        self.wrench_pub.publish(wrench)
 
     def _publish_frame(self, frame, now: float) -> None:
         stamp = time_msg(now)
@@ -688,5 +699,6 @@ class SimWorldNode(Node):
         # rclpy's destroy_node leaves action servers alive, and with them the DDS participant: its /dev/shm
         # segments would outlive the process
         for server in (self.arm_server, self.guarded_server, self.gripper_server):
-            server.destroy()
+            if server is not None:
+                server.destroy()
         super().destroy_node()

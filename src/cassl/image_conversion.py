@@ -59,6 +59,15 @@ def from_image_msg(msg, expected_encoding: str | None = None) -> np.ndarray:
     return pixels[:, :, 0] if channels == 1 else pixels
 
 
+def depth_metres(msg) -> np.ndarray:
+    """A depth image in metres (float32, NaN where there is no reading): 32FC1 as the sim and Gazebo send it,
+    or 16UC1 millimetres (0: no reading) as an OpenNI2 camera's depth_registered/image_raw (the Fetch's)."""
+    if msg.encoding == "16UC1":
+        mm = from_image_msg(msg)
+        return np.where(mm > 0, mm.astype(np.float32) / 1000.0, np.float32(np.nan))
+    return from_image_msg(msg, "32FC1")
+
+
 def camera_info_msg(k: np.ndarray, width: int, height: int, frame_id: str, stamp=None):
     """sensor_msgs/CameraInfo of an undistorted pinhole camera with intrinsics K (3x3)."""
     from sensor_msgs.msg import CameraInfo

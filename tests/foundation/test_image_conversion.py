@@ -1,10 +1,10 @@
-"""numpy <-> sensor_msgs/Image round trips and the errors bad images give."""
+"""numpy <-> sensor_msgs/Image round trips, the errors bad images give, depth in metres from either encoding."""
 
 import numpy as np
 import pytest
 from sensor_msgs.msg import Image
 
-from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.image_conversion import depth_metres, from_image_msg, to_image_msg
 
 
 @pytest.mark.parametrize("encoding, array", [
@@ -42,3 +42,12 @@ def test_wrong_encoding_is_rejected():
 def test_shape_must_fit_encoding():
     with pytest.raises(ValueError, match="does not fit encoding rgb8"):
         to_image_msg(np.zeros((2, 2), np.uint8), "rgb8")
+
+
+def test_depth_comes_in_metres_from_float_metres_or_openni_millimetres():
+    metres = np.array([[0.5, np.nan], [1.25, 2.0]], np.float32)
+    assert np.array_equal(depth_metres(to_image_msg(metres, "32FC1")), metres, equal_nan=True)
+    mm = np.array([[500, 0], [1250, 2000]], np.uint16)  # 0: no reading
+    assert np.array_equal(depth_metres(to_image_msg(mm, "16UC1")), metres, equal_nan=True)
+    with pytest.raises(ValueError, match="expected a 32FC1 image, got 'rgb8'"):
+        depth_metres(to_image_msg(np.zeros((2, 2, 3), np.uint8), "rgb8"))

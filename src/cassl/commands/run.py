@@ -1,6 +1,7 @@
 """Run (or resume) the whole CASSL experiment, Algorithm 1, through the multi-process node graph.
 
-Launches config/graphs/cassl.yaml with the profile and run folder set on the orchestrator. The run folder
+Launches config/graphs/cassl.yaml (the sim; --graph fetch: a real Fetch, docs/real_robot.md) with the
+profile and run folder set on the orchestrator. The run folder
 gets bags/ (every trial record), indices.json, curriculum.json, checkpoints/stage_K.pt, evaluation.json,
 logs/ and the nodes' params/. Running the same command again after a kill resumes: the plan is fixed by
 the profile, the trials already done are read back from the bags and finished checkpoints are reused.
@@ -26,7 +27,7 @@ from cassl.launch.robots import robot_namespaces, with_robots
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 
-GRAPH = PROFILE_DIR.parent / "graphs" / "cassl.yaml"
+GRAPHS = PROFILE_DIR.parent / "graphs"  # cassl.yaml: the simulated robots; fetch.yaml: a real Fetch
 RELAUNCH_LIMIT = RESPAWN_LIMIT
 
 
@@ -34,11 +35,23 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     """The options every command that runs the experiment graph takes."""
     parser.add_argument("--profile", default="quick",
                         help="profile name (config/profiles/) or YAML path (default quick)")
+    parser.add_argument("--graph", default="cassl",
+                        help="graph name (config/graphs/: cassl, the sim; fetch, a real Fetch) or YAML path "
+                             "(default cassl)")
     parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
     parser.add_argument("--robots", type=_robots, default=1,
                         help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
+
+
+def graph_path(name_or_path: str) -> Path:
+    """config/graphs/NAME.yaml, or the YAML file given."""
+    path = Path(name_or_path) if Path(name_or_path).suffix else GRAPHS / f"{name_or_path}.yaml"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in GRAPHS.glob("*.yaml")))
+        raise ConfigError(f"graph {name_or_path!r} not found (known: {known}, or a YAML path)")
+    return path
 
 
 def _robots(text: str) -> int:
@@ -90,7 +103,7 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
         "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
                          "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    graph = with_robots(load_graph(GRAPH), args.robots)
+    graph = with_robots(load_graph(graph_path(args.graph)), args.robots)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)

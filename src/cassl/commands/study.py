@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     study_dir = (args.run_dir or Path("runs") / f"study-{profile.name}").resolve()
     write_json(study_dir / "study.json", {
         "command": f"cassl study --profile {args.profile} --methods {','.join(methods)} "
-                   f"--seeds {','.join(map(str, seeds))} --robots {args.robots}",
+                   f"--seeds {','.join(map(str, seeds))} --robots {args.robots}"
+                   + ("" if args.graph == "cassl" else f" --graph {args.graph}"),
         "profile": profile.name, "methods": list(methods), "seeds": list(seeds), "commit": commit(),
         "robots": args.robots,
     })

@@ -1,9 +1,9 @@
 """Several robots in one graph: the robot's nodes once per robot, each under its own namespace `/robot_i`.
 
-A robot is the nodes that belong to one arm, hand and camera (ROBOT_NODES: the sim's drivers, perception
-and planner); the rest (recorder, policy server, orchestrator) is shared. With one robot the graph is left
-as it is, in the root namespace, as on a real Fetch. The recorder's robot topics are recorded once per
-robot, under each namespace.
+A robot is the nodes that belong to one arm, hand and camera (ROBOT_NODES: the sim's drivers, perception,
+planner and, on a real arm, guarded_move); the rest (recorder, policy server, orchestrator) is shared. With
+one robot the graph is left as it is, in the root namespace, as on a real Fetch. The recorder's robot
+topics are recorded once per robot, under each namespace.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import yaml
 
 from cassl.launch.graph import Graph, NodeSpec
 
-ROBOT_NODES = ("sim_world", "perception", "planner")  # registered node names that make up one robot
+ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move")  # registered nodes that make up one robot
 RECORDER = "recorder"
 
 

@@ -37,7 +37,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.profile import Profile
-from cassl.image_conversion import from_image_msg
+from cassl.image_conversion import depth_metres
 from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionClient
 from cassl.orchestrator.respawns import RespawnLog
@@ -312,7 +312,7 @@ class GraphExecutor:
         msg.policy_time = time.perf_counter() - t1
         c = msg.controls
         intr = self._intrinsics()
-        poses = grasp_poses_at_pixel(msg.patch_x, msg.patch_y, from_image_msg(depth, "32FC1"), intr,
+        poses = grasp_poses_at_pixel(msg.patch_x, msg.patch_y, depth_metres(depth), intr,
                                      self.camera_position, self.camera_rotation, obj.height_pc, obj.table_height,
                                      c.height, c.alpha, c.beta, c.theta)
         msg.grasp_pose = records.pose(poses.grasp, poses.quaternion)
@@ -494,12 +494,12 @@ class GraphExecutor:
                               f"{max(t.gripper, t.detection):g} s")
         closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING
         fingers = sum(getattr(status, f"finger_{f}_object_detection").status == closing for f in rd.FINGERS)
-        before = from_image_msg(depth_before, "32FC1")
+        before = depth_metres(depth_before)
         camera = Camera(intr.fx, intr.fy, intr.cx, intr.cy, self.camera_position, self.camera_rotation)
         box = obj.bbox
         mask = object_mask(before, (box.x_offset, box.y_offset, box.width, box.height), camera, obj.table_height,
                            self.judge_config)
-        return judge(fingers, moved_share(mask, before, from_image_msg(after, "32FC1"), self.judge_config),
+        return judge(fingers, moved_share(mask, before, depth_metres(after), self.judge_config),
                      self.judge_config)
 
     def _open_in_mode(self, mode: int, msg: GraspTrial) -> None:

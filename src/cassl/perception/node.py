@@ -27,7 +27,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, RegionOfInterest
 
 from cassl.errors import ConfigError
-from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.image_conversion import depth_metres, from_image_msg, to_image_msg
 from cassl.perception.background import ForegroundConfig
 from cassl.perception.detection import DetectionConfig
 from cassl.perception.geometry import Camera
@@ -127,7 +127,7 @@ class PerceptionNode(Node):
         rgb_msg, depth_msg = (msg, partner) if rgb_first else (partner, msg)
         try:
             rgb = from_image_msg(rgb_msg, "rgb8")
-            depth = from_image_msg(depth_msg, "32FC1")
+            depth = depth_metres(depth_msg)
             if rgb.shape[:2] != depth.shape:
                 raise ValueError(f"rgb {rgb.shape[:2]} and depth {depth.shape} differ in size")
             self._frame(rgb, depth, rgb_msg)

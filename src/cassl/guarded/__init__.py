@@ -1,0 +1,1 @@
+"""The guarded approach on a real arm: `guarded_move` from FollowJointTrajectory and a wrist force sensor."""
