@@ -1,6 +1,8 @@
 """`cassl report` on a tiny study (run with the synthetic executor): the whole report, every figure it quotes
 computed from the results, and the same numbers from the compact copy that docs/results/ keeps."""
 
+import contextlib
+import io
 import json
 
 import numpy as np
@@ -18,17 +20,26 @@ METHODS = ("cassl", "random_exploration", "staged")
 
 
 @pytest.fixture(scope="module")
-def study_dir(tmp_path_factory):
+def reported(tmp_path_factory):
+    """The tiny study's folder, its report written once (what write_report printed beside it)."""
     folder = tmp_path_factory.mktemp("study")
     (folder / "study.json").write_text(json.dumps({"command": "cassl study --profile tiny", "profile": "tiny",
                                                    "methods": list(METHODS), "seeds": [0, 1], "commit": "test"}))
     Study(load_profile("tiny"), METHODS, (0, 1), folder, SyntheticExecutor(), {}, lambda *a: None,
           lambda: SPLITS).run()
-    return folder
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        write_report(folder)
+    return folder, printed.getvalue()
 
 
-def test_the_report_quotes_numbers_computed_from_the_outcomes(study_dir, capsys):
-    write_report(study_dir)
+@pytest.fixture
+def study_dir(reported):
+    return reported[0]
+
+
+def test_the_report_quotes_numbers_computed_from_the_outcomes(reported):
+    study_dir, printed = reported
     out = study_dir / "report"
     text = (out / "report.md").read_text()
     for name in ("methods.png", "stages.png", "learning_curves.png", "s2_seed_0.png", "s2_seed_1.png"):
@@ -49,11 +60,10 @@ def test_the_report_quotes_numbers_computed_from_the_outcomes(study_dir, capsys)
     assert summary["aggregate"]["staged"]["vs_cassl"]["pairs"] == 8
     assert f"{100 * row['novel']['rate']:.1f}%" in text and "Table III analogue" in text and "Fig. 6" in text
     assert "Ranking stability" in text and "paper's 4 trials a cell" in text
-    assert "study tiny: 2 replicate(s)" in capsys.readouterr().out
+    assert "study tiny: 2 replicate(s)" in printed
 
 
 def test_the_committed_compact_results_give_the_same_report(study_dir, tmp_path):
-    write_report(study_dir)
     compact = tmp_path / "compact"
     assert main(["report", str(study_dir), "--compact", str(compact)]) == 0
     kept = sorted(str(p.relative_to(compact)) for p in compact.rglob("*") if p.is_file() and p.parent.name != "report")
@@ -79,7 +89,6 @@ def _one_replicate(study_dir, seed: int, folder, commit: str):
 def test_replicates_run_apart_merge_into_one_report(study_dir, tmp_path):
     """`--compact DIR` onto DIR holding another run's replicates of the same study: one report over both
     seeds, with the same numbers as the study run at once, and each seed's command and commit."""
-    write_report(study_dir)
     first, second = (_one_replicate(study_dir, s, tmp_path / f"run{s}", f"c{s}") for s in (0, 1))
     compact = tmp_path / "compact"
     assert main(["report", str(first), "--compact", str(compact)]) == 0

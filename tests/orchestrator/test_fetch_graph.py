@@ -20,6 +20,7 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
+from cassl_msgs.msg import GraspTrial  # noqa: E402
 from cassl.commands.run import GRAPHS  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
@@ -65,7 +66,10 @@ def test_the_fetch_graph_runs_trials_on_the_real_interfaces_only(tmp_path):
         connections = [c for c in reader.connections if c.topic == "/cassl/trials"]
         records = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]
     assert len(records) == 10 and len({r.object_id for r in records}) == 10  # Set B: each object once
-    outcomes = Counter(r.outcome for r in records)
-    errors = [r.failure_detail for r in records if r.outcome in (7, 8)]  # TIMEOUT, ERROR: none expected
+    errors = [r.failure_detail for r in records if r.outcome in (GraspTrial.OUTCOME_TIMEOUT, GraspTrial.OUTCOME_ERROR)]
     assert not errors, errors
-    print(outcomes, [(r.object_id, r.outcome, r.failure_detail) for r in records])
+    closed = [r for r in records if r.outcome in (GraspTrial.OUTCOME_SUCCESS, GraspTrial.OUTCOME_MISSED,
+                                                  GraspTrial.OUTCOME_SLIPPED)]  # through guarded_move to the close
+    assert closed, Counter(r.failure_detail for r in records)
+    judged = [r for r in closed if r.outcome != GraspTrial.OUTCOME_MISSED]  # by the sensed judge, after the lift
+    assert all(r.success or "object lost during lift: " in r.failure_detail for r in judged)

@@ -258,8 +258,7 @@ def _differences(a, b) -> list[str]:
             [f"{k}: {ma[k]} != {mb[k]}" for k in ma if not np.allclose(ma[k], mb[k], rtol=0, atol=1e-5)])
 
 
-FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator",
-                 "sim_world_1")
+FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator")  # each kind
 
 
 def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as_undisturbed(resumed_run, tmp_path):
