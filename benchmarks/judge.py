@@ -4,8 +4,10 @@ judge's verdict from what a real robot senses (the fingers sim_world's hand stat
 Gripper.stopped_on_something; the head camera's depth on the object's mask before and after) against two
 truths: the graph's (the object rose by half the lift when it looks) and the sim's own trial's (a finger
 still touches the object and it is off the table by half the lift; it differs on objects slipping out as
-the judge looks). Prints JSON: the confusion matrix, the agreement with
-its Wilson 95% interval and the disagreeing trials against each truth.
+the judge looks). Each grasp is judged twice: with perception's own mask of the object, and with the mask
+the orchestrator's `sensed` judge uses (the detection box's pixels standing above the table,
+cassl.robot.judge.object_mask). Prints JSON: per mask, the confusion matrix, the agreement with its Wilson
+95% interval and the disagreeing trials against each truth.
 
 Usage: python benchmarks/judge.py [--trials 300] [--seed 0]
 """
@@ -26,7 +28,7 @@ os.dup2(2, 1)
 from cassl.perception.geometry import Camera  # noqa: E402
 from cassl.perception.pipeline import Perception  # noqa: E402
 from cassl.report.stats import wilson_interval  # noqa: E402
-from cassl.robot.judge import judge, moved_share  # noqa: E402
+from cassl.robot.judge import judge, moved_share, object_mask  # noqa: E402
 from cassl.robot.motion import LIFT_HEIGHT  # noqa: E402
 from cassl_sim import calibration, objects, trial  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
@@ -56,7 +58,8 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     ids = [i for split in objects.splits().values() for i in split]
     counts = {"judged": 0, "not_lifted": 0, "no_detection": 0}
-    verdicts: list[dict] = []
+    verdicts: list[dict] = []  # with perception's mask
+    box_verdicts: list[dict] = []  # with the orchestrator's (the box above the table)
     t0 = time.perf_counter()
     try:
         perception = _perception(world, rng)
@@ -71,25 +74,29 @@ def main() -> None:
             if not detections:
                 counts["no_detection"] += 1
                 continue
-            mask = max(detections, key=lambda d: d.mask_area).mask
+            detection = max(detections, key=lambda d: d.mask_area)
+            box_mask = object_mask(before.depth, detection.bbox, perception.camera, detection.table_height)
             result = calibration.controls_trial(world, placed, c, rng)
             if result.outcome not in (trial.SUCCESS, trial.SLIPPED):  # the graph decides these before the lift
                 counts["not_lifted"] += 1
                 continue
             after = world.render(rng=rng)
-            verdict = judge(len(world.gripper.stopped_on_something()), moved_share(mask, before.depth, after.depth))
+            fingers = len(world.gripper.stopped_on_something())
             rise = float(world.object_pose(placed)[0][2] - z0)
             counts["judged"] += 1
-            verdicts.append({"trial": k, "object": object_id, "judge": verdict.success, "detail": verdict.detail,
+            for mask, kept in ((detection.mask, verdicts), (box_mask, box_verdicts)):
+                verdict = judge(fingers, moved_share(mask, before.depth, after.depth))
+                kept.append({"trial": k, "object": object_id, "judge": verdict.success, "detail": verdict.detail,
                              "camera_decided": verdict.fingers >= 1 and not verdict.success,
                              "rise_m": round(rise, 4), "graph_truth": rise >= LIFT_HEIGHT / 2,
                              "sim_truth": result.success})
     finally:
         world.close()
     out = {"trials": args.trials, "seed": args.seed, **counts, "goal": 0.98,
-           "camera_decided": sum(v["camera_decided"] for v in verdicts),  # a finger on something, object still there
-           "against_graph_truth": _agreement(verdicts, "graph_truth"),
-           "against_sim_truth": _agreement(verdicts, "sim_truth"),
+           **{name: {"camera_decided": sum(v["camera_decided"] for v in kept),  # a finger on something, object stayed
+                     "against_graph_truth": _agreement(kept, "graph_truth"),
+                     "against_sim_truth": _agreement(kept, "sim_truth")}
+              for name, kept in (("perception_mask", verdicts), ("box_mask", box_verdicts))},
            "renderer": "egl" if world.egl else "tiny", "wall_s": round(time.perf_counter() - t0, 1)}
     sys.stdout.flush()
     os.dup2(_STDOUT, 1)

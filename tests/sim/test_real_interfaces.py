@@ -1,6 +1,7 @@
 """The sim with its sim-only services off, as a real robot stands in the graph: no /sim/scene and no
 guarded_move of its own; the guarded_move node (cassl.guarded) stops the arm on the sim's wrist_wrench, on
-the table and on a box, through the sim's control_msgs arm as it would through a Fetch's."""
+the table and on a box, through the sim's control_msgs arm as it would through a Fetch's, and passes the
+arm controller's reason for a bad trajectory on."""
 
 from __future__ import annotations
 
@@ -72,3 +73,10 @@ def test_the_guarded_move_node_stops_the_sims_arm_on_the_table_and_on_a_box(star
             assert stopped.touched == [] and tips > TABLE_HEIGHT + 0.03, tips
         else:
             assert stopped.touched == ["table"] and abs(tips - TABLE_HEIGHT) < 0.01, tips
+
+    bad = [_trajectory([(1.0, q_pre)]), _trajectory([(1.0, [float("nan")] * 7)])]  # a joint missing, NaN
+    bad[0].joint_names[0] = "no_such_joint"
+    for trajectory in bad:  # the arm controller's reason comes back; the node keeps serving
+        refused = _call_action(ros_node, spin_until, guarded, ExecuteTrajectory.Goal(trajectory=trajectory,
+                                                                                    stop_on_contact=True))
+        assert refused.error_code == ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY and refused.message, refused
