@@ -312,7 +312,8 @@ class SimWorldNode(Node):
         self.joint_pub.publish(msg)
         wrench = WrenchStamped()
         wrench.header.stamp, wrench.header.frame_id = msg.header.stamp, rd.BASE_FRAME
-        wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z = (float(f) for f in self.world.hand_force())
+        force = wrench.wrench.force
+        force.x, force.y, force.z = (float(f) for f in self.world.hand_force())
         self.wrench_pub.publish(wrench)
 
     def _publish_frame(self, frame, now: float) -> None:

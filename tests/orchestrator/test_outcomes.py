@@ -56,7 +56,8 @@ class FakeGraph:
         self.lifted, self.object_stays = False, False  # the sensed judge's depth after the lift: changed or not
         self.joints = threading.Thread(target=self._joint_states, daemon=True)  # as the arm driver at 20 Hz
         self.joints.start()
-        self.answer = {"placement": self.scene, "scene": self.scene, "learn_background": lambda r: LearnBackground.Response(success=True),
+        self.answer = {"placement": self.scene, "scene": self.scene,
+                       "learn_background": lambda r: LearnBackground.Response(success=True),
                        "get_grasp": self.policy, "load": lambda r: LoadPolicy.Response(success=True),
                        "plan": self.plan, "arm": self.arm, "guarded_move": self.guarded_move,
                        "gripper": self.gripper,

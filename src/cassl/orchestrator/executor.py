@@ -42,9 +42,9 @@ from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, NodeTimeout, Rejected, SafeActionClient
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.sensors import Sensors
+from cassl.perception.geometry import Camera
 from cassl.robot import description as rd
 from cassl.robot.camera import Intrinsics
-from cassl.perception.geometry import Camera
 from cassl.robot.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES, effort_of
 from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
 from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
@@ -150,7 +150,8 @@ class GraphExecutor:
 
     def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
                  replan_budget: float = 0.0, namespace: str = "", respawns: RespawnLog | None = None,
-                 startup_timeout: float = 120.0, judge: str = "scene", judge_config: JudgeConfig = JudgeConfig()) -> None:
+                 startup_timeout: float = 120.0, judge: str = "scene",
+                 judge_config: JudgeConfig = JudgeConfig()) -> None:
         if judge not in JUDGES:
             raise ValueError(f"judge must be one of {', '.join(JUDGES)}, not {judge!r}")
         self.session, self.replan_budget, self.robot = session, replan_budget, namespace
