@@ -28,6 +28,7 @@ import math
 import queue
 import threading
 import time
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,6 +79,7 @@ class ArmOutcome:
     kind: str
     message: str
     contact: bool = False
+    final_state: JointState | None = None
 
 
 class Schedule:
@@ -390,7 +392,7 @@ class SimWorldNode(Node):
                              INVALID: code.ERROR_INVALID_TRAJECTORY, COLLISION: code.ERROR_COLLISION,
                              TRACKING: code.ERROR_TRACKING, CANCELED: code.ERROR_NONE}[outcome.kind]
         result.message, result.contact = outcome.message, outcome.contact
-        result.final_state = self._joint_state_msg()
+        result.final_state = outcome.final_state
         with self.lock:
             result.touched = self.world.hand_touches()
         return self._finish(handle, outcome, result)
@@ -408,7 +410,18 @@ class SimWorldNode(Node):
     def _run_arm(self, handle, trajectory, stop_on_contact: bool, goal_tolerance: list[float],
                  report) -> ArmOutcome:
         """Check and follow a JointTrajectory (the one motion both arm actions share); `report(sim time,
-        fraction done, desired and actual positions)` publishes feedback every FEEDBACK_PERIOD s of wall time."""
+        fraction done, desired and actual positions)` publishes feedback every FEEDBACK_PERIOD s of wall time.
+        The outcome's final_state is the joint state as the motion ends, read while the arm is still busy: the
+        camera, paused in fast-forwarded motions, resumes only after it."""
+        self.busy_arm = True
+        try:
+            outcome = self._follow(handle, trajectory, stop_on_contact, goal_tolerance, report)
+            return dataclasses.replace(outcome, final_state=self._joint_state_msg())
+        finally:
+            self.busy_arm = False
+
+    def _follow(self, handle, trajectory, stop_on_contact: bool, goal_tolerance: list[float],
+                report) -> ArmOutcome:
         if sorted(trajectory.joint_names) != sorted(rd.ARM_JOINTS):
             return ArmOutcome(INVALID_JOINTS, f"joint_names must be the 7 arm joints {list(rd.ARM_JOINTS)}, "
                                               f"got {list(trajectory.joint_names)}")
@@ -430,59 +443,55 @@ class SimWorldNode(Node):
             if touched:
                 return ArmOutcome(COLLISION, f"arm hit something (the {touched}, kinematic free-space motion)")
             return ArmOutcome(DONE, "done (kinematic free-space motion)")
-        self.busy_arm = True
-        try:
+        with self.lock:
+            self.world.start_path(path)
+            start = self.world.time
+        hand = self.world.hand_links
+        state = {"contact": False, "status": ""}
+        canceled = threading.Event()
+
+        def moving_on() -> bool:  # on the simulation thread, after each step
+            touches = self.world.touching_contacts()
+            if any(link not in hand for link, _, _ in touches):
+                state["status"] = "arm hit something"
+            elif touches:
+                state["contact"] = True
+                if stop_on_contact and (any(body == self.world.table for _, body, _ in touches)
+                                        or sum(f for _, _, f in touches) > APPROACH_STOP_FORCE):
+                    state["status"] = "stopped on contact"
+            if canceled.is_set():
+                state["status"] = "canceled"
+            if state["status"]:
+                self.world.stop_path()
+                return True
+            return self.world.path_done()
+
+        def on_feedback() -> None:
+            if handle.is_cancel_requested:
+                canceled.set()
             with self.lock:
-                self.world.start_path(path)
-                start = self.world.time
-            hand = self.world.hand_links
-            state = {"contact": False, "status": ""}
-            canceled = threading.Event()
+                now, actual = self.world.time, np.array(self.world.arm_positions())
+            elapsed = now - start
+            report(now, min(1.0, elapsed / max(path.duration, 1e-9)), path.sample(elapsed)[0], actual)
 
-            def moving_on() -> bool:  # on the simulation thread, after each step
-                touches = self.world.touching_contacts()
-                if any(link not in hand for link, _, _ in touches):
-                    state["status"] = "arm hit something"
-                elif touches:
-                    state["contact"] = True
-                    if stop_on_contact and (any(body == self.world.table for _, body, _ in touches)
-                                            or sum(f for _, _, f in touches) > APPROACH_STOP_FORCE):
-                        state["status"] = "stopped on contact"
-                if canceled.is_set():
-                    state["status"] = "canceled"
-                if state["status"]:
-                    self.world.stop_path()
-                    return True
-                return self.world.path_done()
-
-            def on_feedback() -> None:
-                if handle.is_cancel_requested:
-                    canceled.set()
-                with self.lock:
-                    now, actual = self.world.time, np.array(self.world.arm_positions())
-                elapsed = now - start
-                report(now, min(1.0, elapsed / max(path.duration, 1e-9)), path.sample(elapsed)[0], actual)
-
-            self._until(moving_on, on_feedback)
-            contact, status = state["contact"], state["status"]
-            if status == "canceled":
-                return ArmOutcome(CANCELED, "canceled", contact)
-            if status == "arm hit something":
-                return ArmOutcome(COLLISION, status, contact)
-            if not status:
-                end = self.world.steps + round(SETTLE_TIME / TIMESTEP)
-                target, tolerance = np.array(positions[-1]), np.array(goal_tolerance)
-                self._until(lambda: self.world.steps >= end or
-                            np.all(np.abs(np.array(self.world.arm_positions()) - target) < tolerance / 5))
-                with self.lock:
-                    off = np.abs(np.array(self.world.arm_positions()) - target)
-                if np.any(off > tolerance):
-                    j = int(np.argmax(off - tolerance))
-                    return ArmOutcome(TRACKING, f"final position off by {off[j]:.3f} rad on {rd.ARM_JOINTS[j]}",
-                                      contact)
-            return ArmOutcome(DONE, status or "done", contact)
-        finally:
-            self.busy_arm = False
+        self._until(moving_on, on_feedback)
+        contact, status = state["contact"], state["status"]
+        if status == "canceled":
+            return ArmOutcome(CANCELED, "canceled", contact)
+        if status == "arm hit something":
+            return ArmOutcome(COLLISION, status, contact)
+        if not status:
+            end = self.world.steps + round(SETTLE_TIME / TIMESTEP)
+            target, tolerance = np.array(positions[-1]), np.array(goal_tolerance)
+            self._until(lambda: self.world.steps >= end or
+                        np.all(np.abs(np.array(self.world.arm_positions()) - target) < tolerance / 5))
+            with self.lock:
+                off = np.abs(np.array(self.world.arm_positions()) - target)
+            if np.any(off > tolerance):
+                j = int(np.argmax(off - tolerance))
+                return ArmOutcome(TRACKING, f"final position off by {off[j]:.3f} rad on {rd.ARM_JOINTS[j]}",
+                                  contact)
+        return ArmOutcome(DONE, status or "done", contact)
 
     def _start_error(self, path: JointPath) -> str:
         """A path must start where the arm is (within the tracking tolerance), as a real controller checks."""

@@ -5,7 +5,9 @@
 - serves the /ipc/arm action (ExecuteTrajectory): two feedback messages, then a result.
 
 It prints READY once all of them exist: `start_peer` waits for that line, so a test never signals a peer that
-is still importing rclpy (a SIGINT then can leave it hanging or exit it with an error).
+is still importing rclpy (a SIGINT then can leave it hanging or exit it with an error). A SIGINT is Python's
+KeyboardInterrupt, not rclpy's handler (as cassl.run_node): that one shuts the context down under a spinning
+MultiThreadedExecutor, which can then fail with "the given context is not valid" and exit 1.
 """
 
 import subprocess
@@ -19,7 +21,8 @@ from cassl_msgs.msg import GraspControls, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionServer
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 READY = "ipc_peer ready"
 
@@ -39,7 +42,7 @@ def start_peer(env: dict[str, str], log_path: Path, timeout: float = 30.0) -> su
 
 
 def main() -> None:
-    rclpy.init()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("ipc_peer")
     trials = node.create_publisher(GraspTrial, "/ipc/trials", 10)
 
@@ -69,8 +72,9 @@ def main() -> None:
     executor.add_node(node)
     print(READY, flush=True)
     try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while True:  # wake up regularly, so that the KeyboardInterrupt of a SIGINT is raised
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
         pass
     finally:
         executor.shutdown()
