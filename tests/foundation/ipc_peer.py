@@ -10,6 +10,7 @@ KeyboardInterrupt, not rclpy's handler (as cassl.run_node): that one shuts the c
 MultiThreadedExecutor, which can then fail with "the given context is not valid" and exit 1.
 """
 
+import signal
 import subprocess
 import sys
 import time
@@ -42,6 +43,7 @@ def start_peer(env: dict[str, str], log_path: Path, timeout: float = 30.0) -> su
 
 
 def main() -> None:
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even when started in the background (SIG_IGN)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("ipc_peer")
     trials = node.create_publisher(GraspTrial, "/ipc/trials", 10)
