@@ -10,6 +10,7 @@ environment (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE); Ctrl-C stops it.
 from __future__ import annotations
 
 import argparse
+import signal
 
 from cassl.errors import ConfigError
 from cassl.experiment.objects import SPLITS, object_splits
@@ -21,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import rclpy
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
     from cassl.placement.node import PlacementPromptNode
 
@@ -29,11 +30,15 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--namespace must start with '/', got {args.namespace!r}")
     splits = object_splits()
     catalogue = {object_id for split in SPLITS for object_id in splits[split]}
-    rclpy.init(args=[])
+    # Ctrl-C is a KeyboardInterrupt here, even when started in the background: rclpy's own handler shuts the
+    # context down under a spinning executor, which can then fail ("the given context is not valid")
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     node = PlacementPromptNode(catalogue.__contains__, namespace=args.namespace or "/")
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while True:  # wake up regularly, so that a Ctrl-C between requests is raised
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except KeyboardInterrupt:
         pass
     finally:
         node.destroy_node()
