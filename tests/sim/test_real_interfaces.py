@@ -69,8 +69,8 @@ def test_the_guarded_move_node_stops_the_sims_arm_on_the_table_and_on_a_box(star
         stopped = _call_action(ros_node, spin_until, guarded, down)
         assert (stopped.error_code, stopped.message, stopped.contact) == (0, "stopped on contact", True)
         tips = _tips_height(stopped.final_state)
-        if box:  # on the box's top: not the table
-            assert stopped.touched == [] and tips > TABLE_HEIGHT + 0.03, tips
+        if box:  # on the box (5 cm; the fingertip near its edge can tip it): not the table
+            assert stopped.touched == [] and tips > TABLE_HEIGHT + 0.02, tips
         else:
             assert stopped.touched == ["table"] and abs(tips - TABLE_HEIGHT) < 0.01, tips
 
