@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 
 from cassl.errors import ConfigError
 from cassl.guarded.contact import ContactConfig, ContactWatch, on_table
-from cassl.orchestrator.calls import SafeActionClient
+from cassl.orchestrator.calls import SafeActionClient, wait_future
 from cassl.robot import description as rd
 from cassl.robot.workcell import TABLE_HEIGHT
 from cassl_msgs.action import ExecuteTrajectory
@@ -104,7 +104,7 @@ class GuardedMoveNode(Node):
         if not self.arm.wait_for_server(timeout_sec=5.0):
             return ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, "the arm controller is not up", False
         sent = self.arm.send_goal_async(FollowJointTrajectory.Goal(trajectory=trajectory))
-        if not _wait(sent, 10.0) or not sent.result().accepted:
+        if not wait_future(sent, 10.0) or not sent.result().accepted:
             return ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY, "the arm controller rejected the goal", False
         arm_goal = sent.result()
         done = arm_goal.get_result_async()
@@ -116,7 +116,7 @@ class GuardedMoveNode(Node):
             if handle.is_cancel_requested and not canceled:
                 canceled = True
                 arm_goal.cancel_goal_async()
-        if not _wait(done, self.result_timeout):
+        if not wait_future(done, self.result_timeout):
             return ExecuteTrajectory.Goal.ERROR_TRACKING, "the arm controller sent no result", stopped
         answer = done.result()
         code = answer.result.error_code
@@ -127,8 +127,3 @@ class GuardedMoveNode(Node):
         return ERRORS.get(code, ExecuteTrajectory.Goal.ERROR_INVALID_TRAJECTORY), \
             answer.result.error_string or "done", stopped
 
-
-def _wait(future, timeout: float) -> bool:
-    event = threading.Event()
-    future.add_done_callback(lambda _: event.set())
-    return event.wait(timeout)
