@@ -4,13 +4,20 @@ removal of the shared memory that killed processes leave behind."""
 from __future__ import annotations
 
 import fcntl
+import ipaddress
 import os
 import re
+import socket
+import tempfile
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import TextIO
 
+from cassl.errors import ConfigError
+
 LOCALHOST = "LOCALHOST"
+SUBNET = "SUBNET"
 _PROFILE = resources.files("cassl") / "data" / "fastdds_localhost.xml"
 LOCK_DIR = Path("/tmp/cassl-domains")
 SHM_DIR = Path("/dev/shm")
@@ -19,29 +26,78 @@ SHM_DIR = Path("/dev/shm")
 _SHM_LOCK = re.compile(r"^(fastrtps|fastdds)_(port\d{1,5}|[0-9a-f]{16})_(el|sl)$")
 
 
+@dataclass(frozen=True)
+class HostLink:
+    """This host's address on the link to the other hosts of a split graph, and theirs."""
+    address: str
+    peers: tuple[str, ...]
+
+    @classmethod
+    def checked(cls, address: str, peers: list[str]) -> "HostLink":
+        """The link, or ConfigError: IPv4 addresses, this host's own, peers other than it and each other."""
+        for text in (address, *peers):
+            try:
+                ipaddress.IPv4Address(text)
+            except ValueError:
+                raise ConfigError(f"{text!r} is not an IPv4 address (the hosts of a split graph are given by "
+                                  "address)") from None
+        if address in peers or len(set(peers)) != len(peers):
+            raise ConfigError(f"--peers {','.join(peers)}: each other host once, and not this one ({address})")
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            try:
+                probe.bind((address, 0))
+            except OSError:
+                raise ConfigError(f"--address {address} is not an address of this host") from None
+        return cls(address, tuple(peers))
+
+    def profile(self) -> Path:
+        """The Fast DDS profile of this host's nodes: shared memory, and UDP through the link's interface only."""
+        text = _PROFILE.read_text().replace("<address>127.0.0.1</address>", f"<address>{self.address}</address>")
+        text = text.replace("<!-- peers -->", "<maxInitialPeersRange>32</maxInitialPeersRange>")
+        path = Path(tempfile.gettempdir()) / "cassl-dds" / f"fastdds_{self.address}.xml"
+        path.parent.mkdir(exist_ok=True)
+        if not path.is_file() or path.read_text() != text:
+            partial = path.with_suffix(f".{os.getpid()}.part")
+            partial.write_text(text)
+            partial.replace(path)
+        return path
+
+
 def ros_environment(
     domain_id: int | None = None,
     discovery_range: str | None = None,
     log_dir: Path | None = None,
     base: dict[str, str] | None = None,
+    link: HostLink | None = None,
 ) -> dict[str, str]:
     """Return a copy of `base` (default: os.environ) set up for a CASSL graph.
 
-    Discovery stays on this machine (LOCALHOST) unless `discovery_range` or the caller's
+    Discovery stays on this machine (LOCALHOST) unless `discovery_range`, `link` or the caller's
     ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise; on LOCALHOST the shared-memory + loopback Fast DDS
     profile is used, so camera images go through shared memory and no packet leaves the machine.
+    With a `link` (a graph split across hosts) discovery is SUBNET with this host and its peers as
+    ROS_STATIC_PEERS, and the same profile with the link's address in place of the loopback: nothing is
+    sent through another interface.
     """
     env = dict(os.environ if base is None else base)
     if domain_id is not None:
         if not 0 <= domain_id <= 232:
             raise ValueError(f"ROS_DOMAIN_ID must be in 0..232, got {domain_id}")
         env["ROS_DOMAIN_ID"] = str(domain_id)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range or env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", LOCALHOST)
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-    if env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == LOCALHOST:
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(_PROFILE)
+    if link is not None:
+        if discovery_range not in (None, SUBNET):
+            raise ConfigError(f"a split graph (--address, --peers) discovers its peers on SUBNET, not {discovery_range}")
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = SUBNET
+        env["ROS_STATIC_PEERS"] = ";".join((link.address, *link.peers))
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(link.profile())
     else:
-        env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range or env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", LOCALHOST)
+        env.pop("ROS_STATIC_PEERS", None)
+        if env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == LOCALHOST:
+            env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(_PROFILE)
+        else:
+            env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
     if log_dir is not None:
         log_dir.mkdir(parents=True, exist_ok=True)
         env["ROS_LOG_DIR"] = str(log_dir)

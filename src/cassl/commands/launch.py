@@ -4,6 +4,8 @@ Sets ROS_DOMAIN_ID (--domain-id, else the graph's, else $ROS_DOMAIN_ID, else 0),
 this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless --discovery-range or the environment says
 otherwise) and writes the nodes' logs under the run folder. Ctrl-C or SIGTERM stops the nodes in reverse
 order and exits 0; a required node failing stops the rest and exits non-zero, naming it.
+A graph split across hosts: each host launches the same file with its part of the nodes (--nodes,
+--skip-nodes) and the link's addresses (--address, --peers); see cassl.launch.split.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from pathlib import Path
 
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import Launcher, run_single_process
+from cassl.launch.robots import robot_count, with_robots
+from cassl.launch.split import add_split_arguments, host_link, host_part
 from cassl.ros_env import ros_environment
 
 
@@ -26,16 +30,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST); SUBNET for a multi-host graph")
     parser.add_argument("--run-dir", type=Path, help="folder for logs and outputs (default runs/launch-TIME)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+    parser.add_argument("--robots", type=robot_count, default=1,
+                        help="the graph's robot nodes once per robot, each under /robot_i (default 1; as `cassl run`)")
+    add_split_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    graph = load_graph(args.graph)
+    graph = host_part(with_robots(load_graph(args.graph), args.robots), args.nodes, args.skip_nodes)
+    link = host_link(args)
     run_dir = (args.run_dir or Path("runs") / time.strftime("launch-%Y%m%d-%H%M%S")).resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
     domain = args.domain_id if args.domain_id is not None else graph.domain_id
     if domain is None:
         domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    env = ros_environment(domain, args.discovery_range, run_dir / "logs")
+    env = ros_environment(domain, args.discovery_range, run_dir / "logs", link=link)
     if args.single_process:
         return run_single_process(graph, env, run_dir)
     return Launcher(graph, env, run_dir, args.stop_timeout).run()

@@ -23,7 +23,8 @@ from cassl.errors import ConfigError
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
-from cassl.launch.robots import robot_namespaces, with_robots
+from cassl.launch.robots import robot_count, robot_namespaces, with_robots
+from cassl.launch.split import add_split_arguments, host_link, host_part
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 
@@ -41,8 +42,9 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
-    parser.add_argument("--robots", type=_robots, default=1,
+    parser.add_argument("--robots", type=robot_count, default=1,
                         help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
+    add_split_arguments(parser)
 
 
 def graph_path(name_or_path: str) -> Path:
@@ -52,12 +54,6 @@ def graph_path(name_or_path: str) -> Path:
         known = ", ".join(sorted(p.stem for p in GRAPHS.glob("*.yaml")))
         raise ConfigError(f"graph {name_or_path!r} not found (known: {known}, or a YAML path)")
     return path
-
-
-def _robots(text: str) -> int:
-    if not text.isdigit() or not 1 <= int(text) <= 16:
-        raise argparse.ArgumentTypeError(f"--robots takes a number of robots from 1 to 16, not '{text}'")
-    return int(text)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -70,6 +66,8 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     run_dir.mkdir(parents=True, exist_ok=True)
     lock = None
     domain = args.domain_id
+    if domain is None and args.address is not None:
+        raise ConfigError("a graph split across hosts (--address, --peers) needs --domain-id, the same on every host")
     if domain is None:
         domain, lock = claim_domain_id()
     crashes: list[float] = []
@@ -103,13 +101,16 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
         "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
                          "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    graph = with_robots(load_graph(graph_path(args.graph)), args.robots)
+    graph = host_part(with_robots(load_graph(graph_path(args.graph)), args.robots), args.nodes, args.skip_nodes)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)
     print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
-          f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}", flush=True)
-    return Launcher(graph, ros_environment(domain, None, run_dir / "logs"), run_dir, args.stop_timeout).run()
+          f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}"
+          + (f", nodes {', '.join(n.name for n in graph.nodes)} on {args.address} (peers {', '.join(args.peers)})"
+             if args.address else ""), flush=True)
+    env = ros_environment(domain, None, run_dir / "logs", link=host_link(args))
+    return Launcher(graph, env, run_dir, args.stop_timeout).run()
 
 
 def run(args: argparse.Namespace) -> int:

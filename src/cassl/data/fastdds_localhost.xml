@@ -1,6 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- Fast DDS profile for a graph on one machine: shared memory for large messages (camera images),
-     UDP on the loopback interface only for discovery and small messages. Nothing leaves the machine. -->
+     UDP on the loopback interface only for discovery and small messages. Nothing leaves the machine.
+     For a graph split across hosts, cassl.ros_env.HostLink puts the host's address on the link in place of
+     the loopback, and a larger initial-peers range where the comment below is. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
     <transport_descriptor>
@@ -14,6 +16,7 @@
       <interfaceWhiteList>
         <address>127.0.0.1</address>
       </interfaceWhiteList>
+      <!-- peers -->
     </transport_descriptor>
   </transport_descriptors>
   <participant profile_name="cassl_localhost" is_default_profile="true">

@@ -8,6 +8,7 @@ topics are recorded once per robot, under each namespace.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 
 import yaml
@@ -16,6 +17,13 @@ from cassl.launch.graph import Graph, NodeSpec
 
 ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move")  # registered nodes that make up one robot
 RECORDER = "recorder"
+
+
+def robot_count(text: str) -> int:
+    """A --robots argument: a number of robots from 1 to 16."""
+    if not text.isdigit() or not 1 <= int(text) <= 16:
+        raise argparse.ArgumentTypeError(f"--robots takes a number of robots from 1 to 16, not '{text}'")
+    return int(text)
 
 
 def robot_namespaces(n: int) -> list[str]:
