@@ -2,6 +2,7 @@
 # Set up everything CASSL needs, idempotently: Debian build/EGL packages when missing, .venv from
 # requirements.lock, the interface packages built with cmake from the ROS 2 wheels, and the cassl package itself.
 # Each step is skipped when its inputs have not changed since it last succeeded (a no-op run takes ~1 s).
+# `setup.sh --dependencies` stops before the cassl package (docker/Dockerfile caches that layer).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -67,6 +68,7 @@ build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
 build_interfaces control_msgs control_msgs control_msgs/msg control_msgs/action
 build_interfaces robotiq_3f_interfaces robotiq_3f_interfaces robotiq_3f_interfaces/msg robotiq_3f_interfaces/srv
 build_interfaces cassl_msgs msgs cassl_msgs/msg cassl_msgs/srv cassl_msgs/action
+[ "${1:-}" = --dependencies ] && exit 0
 
 # 5. The cassl package (editable: the checkout is the installation), with its console script and node registry.
 pkg="$(digest pyproject.toml)$lock"
