@@ -1,14 +1,17 @@
-"""What splitting the graph across hosts costs: trials a minute on one host and across two, printed as JSON.
+"""What splitting the graph across hosts or containers costs: trials a minute in each setup, printed as JSON.
 
 Runs `cassl collect` with a profile whose quasi-random batch has --trials trials (a copy of --profile with
 sobol_n set), once per setup:
   one_host   every node on this machine (shared memory and loopback UDP, the default)
   two_hosts  sim_world on one network namespace, the rest on another (cassl.launch.netns: a veth link, so
              camera images and every call cross it as UDP; shared memory only inside each host)
+  one_container   every node in one container of the `cassl` image (docker/build.sh)
+  two_containers  docker/compose.yaml's robot and learner services
 The rate is counted from the orchestrator's progress lines, from the first trial to the last (start-up
-excluded); the wall time includes start-up. Needs root for the namespaces.
+excluded); the wall time includes start-up. Needs root for the namespaces, a Docker engine and the image for
+the containers (the default setups are those this machine can run).
 
-Usage: python benchmarks/hosts.py --run-dir DIR [--trials 224] [--profile quick] [--setups one_host,two_hosts]
+Usage: python benchmarks/hosts.py --run-dir DIR [--trials 224] [--profile quick] [--setups one_host,...]
 """
 from __future__ import annotations
 
@@ -26,10 +29,12 @@ from pathlib import Path
 import yaml
 
 from cassl.experiment.profile import PROFILE_DIR
+from cassl.launch import netns
 from cassl.launch.netns import NetnsHosts
 from cassl.ros_env import claim_domain_id, ros_environment
 
 GRAPH = PROFILE_DIR.parent / "graphs" / "cassl.yaml"
+COMPOSE = Path(__file__).resolve().parents[1] / "docker" / "compose.yaml"
 PROGRESS = re.compile(r"^\[orchestrator\] \[INFO\] \[(\d+\.\d+)\].*\((\d+)/\d+ in all\)$", re.M)
 
 
@@ -67,7 +72,31 @@ def two_hosts(profile: Path, out: Path, domain: int, env: dict) -> subprocess.Co
             robot.wait(30)
 
 
-SETUPS = {"one_host": one_host, "two_hosts": two_hosts}
+def one_container(profile: Path, out: Path, domain: int, env: dict) -> subprocess.CompletedProcess:
+    return subprocess.run(["docker", "run", "--rm", "--shm-size=1g", "-v", f"{profile.parent}:/work/runs", "cassl",
+                           "collect", "--profile", f"/work/runs/{profile.name}", "--run-dir",
+                           f"/work/runs/{out.name}/run", "--domain-id", str(domain)], capture_output=True, text=True)
+
+
+def two_containers(profile: Path, out: Path, domain: int, env: dict) -> subprocess.CompletedProcess:
+    compose = ["docker", "compose", "-f", str(COMPOSE)]
+    env = dict(env, CASSL_RUNS=str(profile.parent), ROS_DOMAIN_ID=str(domain), CASSL_PROFILE=out.name)
+    subprocess.run([*compose, "up", "-d", "robot"], env=env, check=True, capture_output=True)
+    try:
+        return subprocess.run([*compose, "run", "--rm", "--no-deps", "learner", "collect", "--profile",
+                               f"/work/runs/{profile.name}", "--skip-nodes", "sim_world", "--address", "10.232.0.3",
+                               "--peers", "10.232.0.2", "--domain-id", str(domain), "--run-dir",
+                               f"/work/runs/{out.name}/run"], env=env, capture_output=True, text=True)
+    finally:
+        subprocess.run([*compose, "down"], env=env, capture_output=True)
+
+
+def docker_ready() -> bool:
+    return subprocess.run(["docker", "image", "inspect", "cassl"], capture_output=True).returncode == 0
+
+
+SETUPS = {"one_host": one_host, "two_hosts": two_hosts, "one_container": one_container,
+          "two_containers": two_containers}
 
 
 def main() -> None:
@@ -75,8 +104,11 @@ def main() -> None:
     parser.add_argument("--run-dir", type=Path, required=True)
     parser.add_argument("--trials", type=int, default=224)
     parser.add_argument("--profile", default="quick")
-    parser.add_argument("--setups", default=",".join(SETUPS))
+    parser.add_argument("--setups", help="comma-separated (default: every setup this machine can run)")
     args = parser.parse_args()
+    setups = args.setups.split(",") if args.setups else [
+        name for name in SETUPS if (netns.available() is None or "hosts" not in name)
+        and (docker_ready() or "container" not in name)]
     profile = yaml.safe_load((PROFILE_DIR / f"{args.profile}.yaml").read_text())
     profile["name"] = f"hosts-{args.profile}"
     profile["sensitivity"]["sobol_n"] = math.ceil(args.trials / 14)
@@ -84,7 +116,7 @@ def main() -> None:
     profile_path = args.run_dir / "hosts_profile.yaml"
     profile_path.write_text(yaml.safe_dump(profile))
     results = {}
-    for name in args.setups.split(","):
+    for name in setups:
         out = args.run_dir / name
         domain, lock = claim_domain_id()
         start = time.monotonic()
@@ -92,6 +124,7 @@ def main() -> None:
             done = SETUPS[name](profile_path, out.resolve(), domain, ros_environment(domain, "LOCALHOST", out / "ros_logs"))
         finally:
             lock.close()
+        out.mkdir(parents=True, exist_ok=True)
         (out / "collect.log").write_text(done.stdout + done.stderr)
         results[name] = {"exit_code": done.returncode, "wall_s": round(time.monotonic() - start, 1),
                          "trials_per_min": rate(done.stdout)}
