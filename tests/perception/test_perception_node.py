@@ -104,7 +104,9 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
     assert all(len(m.objects) == 0 for m in received)
 
-    # no frames: the service says so after learn_timeout
+    # no frames: the service says so after learn_timeout (once perception has answered the last frame sent: one
+    # still queued when the request came would be learned)
+    assert spin_until(ros_node, lambda: received[-1].header.stamp.sec == camera.count, 10)
     future = learn.call_async(LearnBackground.Request())
     assert spin_until(ros_node, future.done, 10)
     assert not future.result().success and "within 3.0 s" in future.result().message
