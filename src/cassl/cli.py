@@ -15,6 +15,7 @@ COMMANDS = {
     "study": ("cassl.commands.study", "run or resume the study: every method and replicate, paired evaluation"),
     "evaluate": ("cassl.commands.evaluate", "evaluate a checkpoint on the profile's test sets through the graph"),
     "launch": ("cassl.commands.launch", "start a node graph from a YAML file"),
+    "certs": ("cassl.commands.certs", "make the credentials of a TLS link between the hosts of a split graph"),
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
     "nodes": ("cassl.commands.nodes", "list the nodes the launcher can start"),

@@ -28,12 +28,14 @@ _SHM_LOCK = re.compile(r"^(fastrtps|fastdds)_(port\d{1,5}|[0-9a-f]{16})_(el|sl)$
 
 @dataclass(frozen=True)
 class HostLink:
-    """This host's address on the link to the other hosts of a split graph, and theirs."""
+    """This host's address on the link to the other hosts of a split graph, theirs, and the credentials folder
+    of a TLS link (None: UDP)."""
     address: str
     peers: tuple[str, ...]
+    tls: Path | None = None
 
     @classmethod
-    def checked(cls, address: str, peers: list[str]) -> "HostLink":
+    def checked(cls, address: str, peers: list[str], tls: Path | None = None) -> "HostLink":
         """The link, or ConfigError: IPv4 addresses, this host's own, peers other than it and each other."""
         for text in (address, *peers):
             try:
@@ -48,7 +50,7 @@ class HostLink:
                 probe.bind((address, 0))
             except OSError:
                 raise ConfigError(f"--address {address} is not an address of this host") from None
-        return cls(address, tuple(peers))
+        return cls(address, tuple(peers), tls)
 
     def profile(self) -> Path:
         """The Fast DDS profile of this host's nodes: shared memory, and UDP through the link's interface only."""
@@ -77,7 +79,8 @@ def ros_environment(
     profile is used, so camera images go through shared memory and no packet leaves the machine.
     With a `link` (a graph split across hosts) discovery is SUBNET with this host and its peers as
     ROS_STATIC_PEERS, and the same profile with the link's address in place of the loopback: nothing is
-    sent through another interface.
+    sent through another interface. On a TLS link rmw's discovery is left alone (SYSTEM_DEFAULT): each node's
+    own profile (cassl.launch.tls) says everything.
     """
     env = dict(os.environ if base is None else base)
     if domain_id is not None:
@@ -88,9 +91,14 @@ def ros_environment(
     if link is not None:
         if discovery_range not in (None, SUBNET):
             raise ConfigError(f"a split graph (--address, --peers) discovers its peers on SUBNET, not {discovery_range}")
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = SUBNET
-        env["ROS_STATIC_PEERS"] = ";".join((link.address, *link.peers))
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(link.profile())
+        if link.tls is not None:
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+            env.pop("ROS_STATIC_PEERS", None)
+            env.pop("FASTRTPS_DEFAULT_PROFILES_FILE", None)
+        else:
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = SUBNET
+            env["ROS_STATIC_PEERS"] = ";".join((link.address, *link.peers))
+            env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(link.profile())
     else:
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range or env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", LOCALHOST)
         env.pop("ROS_STATIC_PEERS", None)

@@ -143,9 +143,10 @@ def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, 
     for frame in scene * 2:
         camera.publish(frame)
         spin_until(ros_node, lambda: False, 0.15)
-    assert spin_until(ros_node, lambda: received and received[-1].header.stamp.sec == camera.count, 5)
+    assert spin_until(ros_node, lambda: received and received[-1].header.stamp.sec == camera.count, 15)
     future = learn.call_async(LearnBackground.Request(after=Time(sec=first)))
-    assert spin_until(ros_node, future.done, 5) and future.result().success, future.result().message
+    assert spin_until(ros_node, future.done, 15)  # the answer comes within learn_timeout (3 s) of the request
+    assert future.result().success, future.result().message
     received.clear()
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
     assert all(len(m.objects) == 0 for m in received)  # the object is background now

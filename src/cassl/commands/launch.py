@@ -5,7 +5,7 @@ this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless --discovery-range o
 otherwise) and writes the nodes' logs under the run folder. Ctrl-C or SIGTERM stops the nodes in reverse
 order and exits 0; a required node failing stops the rest and exits non-zero, naming it.
 A graph split across hosts: each host launches the same file with its part of the nodes (--nodes,
---skip-nodes) and the link's addresses (--address, --peers); see cassl.launch.split.
+--skip-nodes) and the link's addresses (--address, --peers; --tls for TLS); see cassl.launch.split.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import Launcher, run_single_process
 from cassl.launch.robots import robot_count, with_robots
-from cassl.launch.split import add_split_arguments, host_link, host_part
+from cassl.launch.split import add_split_arguments, this_host
 from cassl.ros_env import ros_environment
 
 
@@ -36,13 +36,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    graph = host_part(with_robots(load_graph(args.graph), args.robots), args.nodes, args.skip_nodes)
-    link = host_link(args)
+    full = with_robots(load_graph(args.graph), args.robots)
     run_dir = (args.run_dir or Path("runs") / time.strftime("launch-%Y%m%d-%H%M%S")).resolve()
-    run_dir.mkdir(parents=True, exist_ok=True)
-    domain = args.domain_id if args.domain_id is not None else graph.domain_id
+    domain = args.domain_id if args.domain_id is not None else full.domain_id
     if domain is None:
         domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    graph, link = this_host(full, args, domain, run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
     env = ros_environment(domain, args.discovery_range, run_dir / "logs", link=link)
     if args.single_process:
         return run_single_process(graph, env, run_dir)

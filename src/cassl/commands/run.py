@@ -24,7 +24,7 @@ from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_count, robot_namespaces, with_robots
-from cassl.launch.split import add_split_arguments, host_link, host_part
+from cassl.launch.split import add_split_arguments, this_host
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 
@@ -101,15 +101,15 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
         "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
                          "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    graph = host_part(with_robots(load_graph(graph_path(args.graph)), args.robots), args.nodes, args.skip_nodes)
+    graph, link = this_host(with_robots(load_graph(graph_path(args.graph)), args.robots), args, domain, run_dir)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)
     print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
           f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}"
-          + (f", nodes {', '.join(n.name for n in graph.nodes)} on {args.address} (peers {', '.join(args.peers)})"
-             if args.address else ""), flush=True)
-    env = ros_environment(domain, None, run_dir / "logs", link=host_link(args))
+          + (f", nodes {', '.join(n.name for n in graph.nodes)} on {args.address} (peers {', '.join(args.peers)}"
+             f"{', TLS' if args.tls else ''})" if args.address else ""), flush=True)
+    env = ros_environment(domain, None, run_dir / "logs", link=link)
     return Launcher(graph, env, run_dir, args.stop_timeout).run()
 
 

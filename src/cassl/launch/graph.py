@@ -40,6 +40,7 @@ class NodeSpec:
     required: bool = True
     respawn: bool = False
     respawn_delay: float = 2.0
+    environment: dict[str, str] = field(default_factory=dict)  # set by the launcher's caller, not the graph file
 
     def ros_args(self, run_dir: Path) -> list[str]:
         """The `--ros-args ...` list that gives this node its name, namespace, parameters and remaps.

@@ -29,7 +29,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from cassl.errors import EXIT_DISK_FULL
+from cassl.errors import EXIT_DISK_FULL, ConfigError
 from cassl.launch.graph import Graph, NodeSpec
 from cassl.ros_env import remove_stale_shared_memory
 
@@ -106,7 +106,7 @@ class Launcher:
     def _start(self, spec: NodeSpec) -> Child:
         process = subprocess.Popen(
             [sys.executable, "-m", "cassl.run_node", spec.node, *spec.ros_args(self.run_dir)],
-            env=self.env, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            env={**self.env, **spec.environment}, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             start_new_session=True, preexec_fn=_die_with_parent,
         )
         reader = threading.Thread(target=self._relay, args=(spec.name, process), daemon=True)
@@ -191,6 +191,8 @@ def run_single_process(graph: Graph, env: dict[str, str], run_dir: Path) -> int:
     """Run every node of the graph in this process, in one MultiThreadedExecutor."""
     from cassl.run_node import spin_nodes
 
+    if any(spec.environment for spec in graph.nodes):
+        raise ConfigError("--single-process runs every node in one participant: not on a TLS link")
     os.environ.clear()
     os.environ.update(env)
     os.chdir(run_dir)

@@ -13,24 +13,28 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from pathlib import Path
 
 from cassl.errors import ConfigError
 from cassl.launch.graph import Graph
+from cassl.launch import tls
 from cassl.ros_env import HostLink
 
 
 def add_split_arguments(parser: argparse.ArgumentParser) -> None:
     """The options that choose this host's part of the graph and its link to the other hosts."""
-    parser.add_argument("--nodes", type=_names, help="run only these nodes of the graph (comma-separated graph names "
+    parser.add_argument("--nodes", type=names, help="run only these nodes of the graph (comma-separated graph names "
                                                      "or registered nodes): this host's part of a split graph")
-    parser.add_argument("--skip-nodes", type=_names, help="run every node of the graph but these (they run on "
+    parser.add_argument("--skip-nodes", type=names, help="run every node of the graph but these (they run on "
                                                           "another host)")
     parser.add_argument("--address", help="this host's IPv4 address on the link to the other hosts of a split graph "
                                           "(needs --peers)")
-    parser.add_argument("--peers", type=_names, help="the other hosts' IPv4 addresses, comma-separated (needs --address)")
+    parser.add_argument("--peers", type=names, help="the other hosts' IPv4 addresses, comma-separated (needs --address)")
+    parser.add_argument("--tls", type=Path, help="this host's credentials folder (`cassl certs`): the link runs over TCP "
+                                               "with TLS instead of UDP")
 
 
-def _names(text: str) -> list[str]:
+def names(text: str) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
         raise argparse.ArgumentTypeError("expected a comma-separated list")
@@ -56,7 +60,19 @@ def host_part(graph: Graph, nodes: list[str] | None, skip: list[str] | None) -> 
 
 
 def host_link(args: argparse.Namespace) -> HostLink | None:
-    """The link to the other hosts given by --address and --peers (None on one host)."""
+    """The link to the other hosts given by --address, --peers and --tls (None on one host)."""
     if (args.address is None) != (args.peers is None):
         raise ConfigError("--address and --peers go together: this host's address and the other hosts'")
-    return None if args.address is None else HostLink.checked(args.address, args.peers)
+    if args.tls is not None and args.address is None:
+        raise ConfigError("--tls secures the link between hosts: give --address and --peers too")
+    if args.address is None:
+        return None
+    return HostLink.checked(args.address, args.peers, None if args.tls is None else tls.check_credentials(args.tls))
+
+
+def this_host(graph: Graph, args: argparse.Namespace, domain: int, run_dir: Path) -> tuple[Graph, HostLink | None]:
+    """This host's part of `graph` and its link; on a TLS link each node gets its profile (under run_dir/dds)."""
+    part, link = host_part(graph, args.nodes, args.skip_nodes), host_link(args)
+    if link is not None and link.tls is not None:
+        part = tls.with_profiles(graph, part, link.address, link.peers, link.tls, domain, run_dir / "dds")
+    return part, link
