@@ -30,6 +30,7 @@ TABLE_FRICTION = 0.5
 FINGER_FRICTION = 1.0
 CONTACT_DISTANCE = 0.001  # m: manifold points farther apart than this are not touching
 FINGER_SPINNING_FRICTION = 1.0
+REBUILD_AFTER = 100  # removed objects: PyBullet keeps a removed mesh body's shapes (about 60 kB each) until a reset
 
 
 class JointPath:
@@ -88,20 +89,22 @@ class SimWorld:
             if egl is not None and self.pb.loadPlugin(egl.get_filename(), "_eglRendererPlugin") >= 0:
                 self.egl, self.renderer = True, self.pb.ER_BULLET_HARDWARE_OPENGL
         self.rng = np.random.default_rng(seed)
-        self.pb.setGravity(0, 0, -9.81)
-        self.pb.setTimeStep(TIMESTEP)
-        self.pb.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
+        self.include_head = include_head
+        self.removed = 0  # objects removed since the world was built
         self.time = 0.0
         self.steps = 0  # physics steps so far: durations of motions are counted in steps (times would round)
         self.objects: dict[str, PlacedObject] = {}
         self.path: JointPath | None = None
         self.path_steps = 0  # physics steps since the path started (a count: absolute times would round)
         self.intrinsics = Intrinsics()
-        self._build(include_head)
+        self._build()
 
     # ---- construction -------------------------------------------------------------------------------------
-    def _build(self, include_head: bool) -> None:
+    def _build(self) -> None:
         pb = self.pb
+        pb.setGravity(0, 0, -9.81)
+        pb.setTimeStep(TIMESTEP)
+        pb.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
         half = [s / 2 for s in TABLE_SIZE]
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half)
         vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.42, 0.3, 1])
@@ -111,7 +114,7 @@ class SimWorld:
         floor_vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[3, 3, 0.001], rgbaColor=[0.75, 0.75, 0.75, 1])
         self.floor = pb.createMultiBody(0, -1, floor_vis, [0, 0, 0])
         with tempfile.TemporaryDirectory() as tmp:
-            path = rd.write_urdf(Path(tmp) / "fetch_cassl.urdf", include_head)
+            path = rd.write_urdf(Path(tmp) / "fetch_cassl.urdf", self.include_head)
             self.robot = pb.loadURDF(str(path), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE)
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {"base_link": -1}
@@ -129,6 +132,18 @@ class SimWorld:
             pb.changeDynamics(self.robot, link, lateralFriction=FINGER_FRICTION,
                               spinningFriction=FINGER_SPINNING_FRICTION)
         self.camera_link = self.link_index.get(rd.CAMERA_FRAME)
+        self.reset_robot()
+
+    def reset(self) -> None:
+        """An empty table and the robot at home. Every REBUILD_AFTER removed objects the world is built anew, as
+        a restarted sim would build it, which frees what PyBullet keeps of removed bodies (a trial in a rebuilt
+        world is the trial in a long-lived one, to the bit: tests/sim/test_core.py)."""
+        self.clear_objects()
+        self.stop_path()
+        if self.removed >= REBUILD_AFTER:
+            self.pb.resetSimulation()
+            self.removed = 0
+            self._build()
         self.reset_robot()
 
     # ---- robot --------------------------------------------------------------------------------------------
@@ -291,6 +306,7 @@ class SimWorld:
     def clear_objects(self) -> None:
         for placed in self.objects.values():
             self.pb.removeBody(placed.body)
+        self.removed += len(self.objects)
         self.objects.clear()
 
     def place(self, spec: objects.ObjectSpec, x: float | None = None, y: float | None = None,

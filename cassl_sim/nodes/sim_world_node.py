@@ -652,9 +652,7 @@ class SimWorldNode(Node):
             elif request.command == SceneCommand.Request.CLEAR:
                 self.world.clear_objects()
             elif request.command == SceneCommand.Request.RESET:
-                self.world.clear_objects()
-                self.world.stop_path()
-                self.world.reset_robot()
+                self.world.reset()
             else:
                 raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
             self.noise_seed, self.frame_index = request.seed, 0

@@ -13,6 +13,7 @@ from cassl.robot import description as rd
 from cassl.robot import grasp_pose
 from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, canonical_yaw
 from cassl_sim import camera, objects, trial
+from cassl_sim import world as world_module
 from cassl_sim.world import SimWorld
 
 X, Y = 0.63, 0.0
@@ -176,3 +177,34 @@ def test_published_camera_extrinsics_match_the_world(head_world):
     pos_rd, rot_rd = rd.camera_pose()
     assert pos_rd == pytest.approx(pos, abs=1e-6)
     assert rot_rd == pytest.approx(rot, abs=1e-6)
+
+
+def test_a_world_rebuilt_after_many_objects_renders_and_grasps_as_a_fresh_one():
+    """reset() builds the world anew every REBUILD_AFTER removed objects (PyBullet keeps removed bodies' shapes):
+    what a trial sees and does there is what it sees and does in a fresh world, to the bit."""
+    box = objects.primitive("filler", "box", (0.03, 0.03, 0.03), mass=0.05, friction=0.5)
+    target = objects.get(objects.splits()["set_b"][1])
+
+    def trial_in(w: SimWorld):
+        w.reset()
+        w.rng = np.random.default_rng(5)
+        placed = w.place(target)
+        frame = w.render(noise=False)
+        pos, quat = grasp_pose.grasp_pose(*w.object_pose(placed)[0][:2], w.object_top(placed), TABLE_HEIGHT,
+                                          0.5, 0.0, 0.0, 0.3)
+        r = trial.run_trial(w, placed, pos, quat, 1, 40.0)
+        return placed.body, frame, (r.outcome, r.detail, w.object_pose(placed), w.arm_positions())
+
+    fresh, used = SimWorld(seed=3, use_egl=True), SimWorld(seed=3, use_egl=True)
+    try:
+        expected = trial_in(fresh)
+        for _ in range(world_module.REBUILD_AFTER):
+            used.clear_objects()
+            used.place(box, X, Y, 0.0, random_tilt=False, settle=False)
+        body, frame, result = trial_in(used)
+        assert used.removed == 0 and body == expected[0]  # built anew: body ids start again
+        assert np.array_equal(frame.rgb, expected[1].rgb) and np.array_equal(frame.depth, expected[1].depth)
+        assert result == expected[2]
+    finally:
+        fresh.close()
+        used.close()
