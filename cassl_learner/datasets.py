@@ -8,6 +8,7 @@ detection, timeout, error) say nothing about the controls and are left out (NaN 
 from __future__ import annotations
 
 import hashlib
+import zlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -34,10 +35,31 @@ class DatasetError(ValueError):
     """Trial records that cannot form a dataset (conflicting duplicates, bad images, no trials)."""
 
 
+class PackedImage:
+    """A uint8 image attribute held zlib-compressed, given and read as an array: a run keeps every record of its
+    data D in memory, and an object crop is about 64 kB raw, 6 kB packed (losslessly: training sees the same
+    pixels). Read back, it is a read-only array."""
+
+    def __set_name__(self, owner, name: str) -> None:
+        self.slot = f"_{name}_packed"
+
+    def __get__(self, obj, owner=None) -> np.ndarray:
+        if obj is None:
+            raise AttributeError("a packed image has no default")  # a dataclass field without a default
+        shape, data = getattr(obj, self.slot)
+        return np.frombuffer(zlib.decompress(data), dtype=np.uint8).reshape(shape)
+
+    def __set__(self, obj, pixels) -> None:
+        array = np.ascontiguousarray(pixels)
+        if array.dtype != np.uint8:
+            raise DatasetError(f"an image must be uint8, got {array.dtype}")
+        object.__setattr__(obj, self.slot, (array.shape, zlib.compress(array.tobytes(), 1)))
+
+
 @dataclass(frozen=True, eq=False)
 class TrialRecord:
     """One grasp trial as the learner needs it. Boxes are x, y, width, height in full-image pixels;
-    `crop` is the HxWx3 uint8 RGB image around the detection, lying at `crop_roi`."""
+    `crop` is the HxWx3 uint8 RGB image around the detection, lying at `crop_roi` (held packed)."""
 
     trial_id: int
     session: str
@@ -45,7 +67,7 @@ class TrialRecord:
     stage: int
     design_row: int
     object_id: str
-    crop: np.ndarray
+    crop: np.ndarray = PackedImage()
     crop_roi: Box
     bbox: Box
     patch: tuple[int, int]
@@ -90,7 +112,7 @@ def record_from_message(msg) -> TrialRecord:
     bins = np.where(bins == BIN_NONE, values_to_bins(values), bins)
     return TrialRecord(
         trial_id=int(msg.trial_id), session=str(msg.session), phase=int(msg.phase), stage=int(msg.stage),
-        design_row=int(msg.design_row), object_id=str(msg.object_id), crop=np.ascontiguousarray(crop),
+        design_row=int(msg.design_row), object_id=str(msg.object_id), crop=crop,
         crop_roi=_box(msg.crop_roi), bbox=_box(msg.detection.bbox), patch=(int(msg.patch_x), int(msg.patch_y)),
         bins=bins, values=values, rules=np.asarray(msg.sampling_rules, dtype=np.uint8),
         success=bool(msg.success), outcome=int(msg.outcome),

@@ -3,11 +3,16 @@ import json
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import torch
+from rosbags.highlevel import AnyReader
 
 from cassl.bag.trials import load_trials
+from cassl.bag.typestore import cassl_typestore
 from cassl.cli import main
+from cassl.image_conversion import from_image_msg
 from cassl_learner.checkpoints import load_checkpoint
+from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_learner.network import NetworkConfig
 
 RUN = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"
@@ -21,6 +26,19 @@ def test_the_bag_holds_every_trial_of_the_tiny_run():
     assert sorted(r.design_row for r in records if r.phase == 0) == list(range(56))
     assert all(r.crop.ndim == 3 and r.crop.size and r.bbox[2] > 0 for r in records)  # what the policy saw
     assert sum(r.success for r in records) == 33
+
+
+def test_records_hold_their_crops_packed_and_give_back_the_bags_pixels():
+    """A run keeps every record in memory (its data D): real crops are held in under a fifth of their bytes."""
+    records = load_trials([BAG])
+    raw = sum(r.crop.nbytes for r in records)
+    packed = sum(len(vars(r)["_crop_packed"][1]) for r in records)
+    assert packed < raw / 5
+    with AnyReader([BAG], default_typestore=cassl_typestore()) as reader:
+        first = next(reader.messages(connections=[c for c in reader.connections if c.topic == TRIALS_TOPIC]))
+        msg = reader.deserialize(first[2], first[0].msgtype)
+    mine = next(r for r in records if r.trial_id == msg.trial_id)
+    assert np.array_equal(mine.crop, from_image_msg(msg.object_crop))
 
 
 def test_analyze_gives_the_runs_indices_and_curriculum(tmp_path, capsys):
