@@ -8,7 +8,8 @@ robot is loaded without the collision shapes of its base and torso (they never m
 of the static body instead). Obstacles have names; the hand (gripper_link and fingers) may touch the ones
 listed in `ignore_hand` (a grasp's target), the rest of the arm may not. The hand is modelled open, in
 basic mode (as before a grasp). The arm keeps `margin` from the environment but only `self_margin` from
-the robot itself (HOME folds the arm within 2 cm of the torso).
+the robot itself (HOME folds the arm within 2 cm of the torso). PyBullet frees a removed body's shapes only
+when the world is reset, so every `REBUILD_AFTER` box shapes the world is loaded anew (the same answers).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from cassl.robot.hand import MODE_BASIC, SPREAD
 from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE
 from cassl_planner.chain import chain_to
 
+REBUILD_AFTER = 1000  # box shapes made since the world was loaded (about 10 plans' worth a hundred)
 STATIC_LINKS = ("base_link", "torso_lift_link")  # their collision boxes move into the static body
 HAND_VS = ("shoulder_lift_link", "upperarm_roll_link")  # links the folded-back hand could hit
 # The hand comes within 3 cm of those only with |elbow_flex| + |wrist_flex| >= 3.57 rad (150k uniform samples;
@@ -76,10 +78,20 @@ class CollisionWorld:
         self.pb = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self.margin = margin
         self.self_margin = self_margin
-        text, self.robot_boxes = _robot_without_static_collisions()
+        self.urdf, self.robot_boxes = _robot_without_static_collisions()
+        self.floor = Box("floor", (0.0, 0.0, -0.05), (FLOOR, FLOOR, 0.05))
+        self.table = table or table_box()
+        self.obstacles: list[Box] = []
+        self.ignore_hand: set[str] = set()
+        self._load()
+
+    def _load(self) -> None:
+        """An empty world with the robot (hand open) and the static body of the boxes."""
+        self.pb.resetSimulation()
+        self.shapes = 0  # box shapes made since
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "fetch_cassl_planning.urdf"
-            path.write_text(text)
+            path.write_text(self.urdf)
             self.robot = self.pb.loadURDF(str(path), useFixedBase=True)
         self.link: dict[str, int] = {"base_link": -1}
         joints: dict[str, int] = {}
@@ -91,10 +103,6 @@ class CollisionWorld:
         self._open_hand(joints)
         self.hand = {self.link["gripper_link"]} | {i for n, i in self.link.items() if n.startswith("finger_")}
         self.hand_pairs = [(self.link["gripper_link"], self.link[n]) for n in HAND_VS]
-        self.floor = Box("floor", (0.0, 0.0, -0.05), (FLOOR, FLOOR, 0.05))
-        self.table = table or table_box()
-        self.obstacles: list[Box] = []
-        self.ignore_hand: set[str] = set()
         self.static = -1
         self.static_names: list[str] = []
         self._rebuild()
@@ -109,9 +117,13 @@ class CollisionWorld:
 
     def _rebuild(self) -> None:
         pb = self.pb
+        boxes = [self.floor, *self.robot_boxes, self.table, *self.obstacles]
+        if self.shapes + len(boxes) > REBUILD_AFTER:
+            self._load()
+            return
         if self.static >= 0:
             pb.removeBody(self.static)
-        boxes = [self.floor, *self.robot_boxes, self.table, *self.obstacles]
+        self.shapes += len(boxes)
         self.static_names = [b.name for b in boxes]
         shapes = [pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(b.half_extents)) for b in boxes]
         n = len(boxes)

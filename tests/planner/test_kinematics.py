@@ -8,6 +8,7 @@ import pytest
 
 from cassl.robot import description as rd
 from cassl_planner.chain import chain_to, tcp_chain
+from cassl_planner import collision
 from cassl_planner.collision import Box, CollisionWorld
 from cassl_planner.ik import LOWER, UPPER, ArmIK, line_waypoints, rotation_error, wrap
 from cassl_sim.world import SimWorld
@@ -93,3 +94,25 @@ def test_collision_world_sees_table_obstacles_and_allowed_hand_contacts(sim):
         assert any(sim.pb.getClosestPoints(sim.robot, sim.robot, 0.0, linkIndexA=a, linkIndexB=b)
                    for group_a, group_b in ((moving, static), (hand, upper)) for a in group_a for b in group_b)
     world.close()
+
+
+def test_a_collision_world_loaded_anew_after_many_obstacles_answers_as_a_fresh_one():
+    """Every REBUILD_AFTER box shapes the world is loaded anew (PyBullet keeps removed bodies' shapes): its answers
+    are a fresh world's."""
+    rng = np.random.default_rng(4)
+    samples = rng.uniform(LOWER, UPPER, (100, 7))
+    box = Box("obj", (0.6, 0.0, 0.75), (0.04, 0.05, 0.06))
+    fresh, used = CollisionWorld(margin=0.01), CollisionWorld(margin=0.01)
+    try:
+        fresh.set_obstacles([box], ignore_hand={"obj"})
+        expected = [fresh.contacts(q) for q in samples]
+        first_static = used.static
+        while used.shapes + len(used.static_names) <= collision.REBUILD_AFTER:
+            used.set_obstacles([Box("obj", (0.6, rng.uniform(-0.2, 0.2), 0.75), (0.03, 0.03, 0.03))])
+        used.set_obstacles([box], ignore_hand={"obj"})
+        assert used.static == first_static  # loaded anew: the static body's id starts again
+        assert [used.contacts(q) for q in samples] == expected
+        assert any(expected) and not all(expected)
+    finally:
+        fresh.close()
+        used.close()
