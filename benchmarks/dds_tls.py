@@ -67,7 +67,8 @@ def profile(folder: Path, name: str, address: str, port: int, server: str | None
             trust: str | None) -> Path:
     """A Fast DDS profile: TCPv4 (TLS when `cert`) listening on `port`, a client of `server` when given."""
     tls = "" if cert is None else f"""
-      <tls><private_key_file>{folder}/{cert}.key</private_key_file><cert_chain_file>{folder}/{cert}.pem</cert_chain_file>
+      <tls><private_key_file>{folder}/{cert}.key</private_key_file>
+        <cert_chain_file>{folder}/{cert}.pem</cert_chain_file>
         <verify_file>{folder}/{trust}.pem</verify_file>
         <verify_mode><verify>VERIFY_PEER</verify><verify>VERIFY_FAIL_IF_NO_PEER_CERT</verify></verify_mode>
         <options><option>DEFAULT_WORKAROUNDS</option><option>NO_SSLV2</option><option>NO_SSLV3</option>

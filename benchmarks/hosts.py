@@ -121,7 +121,8 @@ def main() -> None:
         domain, lock = claim_domain_id()
         start = time.monotonic()
         try:
-            done = SETUPS[name](profile_path, out.resolve(), domain, ros_environment(domain, "LOCALHOST", out / "ros_logs"))
+            env = ros_environment(domain, "LOCALHOST", out / "ros_logs")
+            done = SETUPS[name](profile_path, out.resolve(), domain, env)
         finally:
             lock.close()
         out.mkdir(parents=True, exist_ok=True)

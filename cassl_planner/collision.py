@@ -28,7 +28,7 @@ from cassl.robot.hand import MODE_BASIC, SPREAD
 from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE
 from cassl_planner.chain import chain_to
 
-REBUILD_AFTER = 1000  # box shapes made since the world was loaded (about 10 plans' worth a hundred)
+REBUILD_AFTER = 1000  # box shapes made (a few per obstacle change) before the world is loaded anew
 STATIC_LINKS = ("base_link", "torso_lift_link")  # their collision boxes move into the static body
 HAND_VS = ("shoulder_lift_link", "upperarm_roll_link")  # links the folded-back hand could hit
 # The hand comes within 3 cm of those only with |elbow_flex| + |wrist_flex| >= 3.57 rad (150k uniform samples;

@@ -35,8 +35,8 @@ pytestmark = pytest.mark.skipif(REASON is not None, reason=f"no network namespac
 
 def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) -> dict[str, int]:
     """Collect a 28-trial batch with sim_world on host 0 and the rest on host 1; the `strangers` (name: a function
-    of the domain and the hosts' addresses giving its DDS environment) listen on host 2 meanwhile. Checks every planned trial is in
-    the learner's bags once; returns how many records each stranger received."""
+    of the domain and the hosts' addresses giving its DDS environment) listen on host 2 meanwhile. Checks every
+    planned trial is in the learner's bags once; returns how many records each stranger received."""
     profile = yaml.safe_load((CONFIG / "profiles" / "tiny.yaml").read_text())
     profile.update(name="split", sensitivity={"sobol_n": 2, "source": "trials"})
     (tmp_path / "split.yaml").write_text(yaml.safe_dump(profile))

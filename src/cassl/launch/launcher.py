@@ -106,7 +106,8 @@ class Launcher:
     def _start(self, spec: NodeSpec) -> Child:
         process = subprocess.Popen(
             [sys.executable, "-m", "cassl.run_node", spec.node, *spec.ros_args(self.run_dir)],
-            env={**self.env, **spec.environment}, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            env={**self.env, **spec.environment}, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
             start_new_session=True, preexec_fn=_die_with_parent,
         )
         reader = threading.Thread(target=self._relay, args=(spec.name, process), daemon=True)

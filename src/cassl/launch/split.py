@@ -16,8 +16,8 @@ import dataclasses
 from pathlib import Path
 
 from cassl.errors import ConfigError
-from cassl.launch.graph import Graph
 from cassl.launch import tls
+from cassl.launch.graph import Graph
 from cassl.ros_env import HostLink
 
 
@@ -29,16 +29,17 @@ def add_split_arguments(parser: argparse.ArgumentParser) -> None:
                                                           "another host)")
     parser.add_argument("--address", help="this host's IPv4 address on the link to the other hosts of a split graph "
                                           "(needs --peers)")
-    parser.add_argument("--peers", type=names, help="the other hosts' IPv4 addresses, comma-separated (needs --address)")
-    parser.add_argument("--tls", type=Path, help="this host's credentials folder (`cassl certs`): the link runs over TCP "
-                                               "with TLS instead of UDP")
+    parser.add_argument("--peers", type=names,
+                        help="the other hosts' IPv4 addresses, comma-separated (needs --address)")
+    parser.add_argument("--tls", type=Path, help="this host's credentials folder (`cassl certs`): the link runs over "
+                                               "TCP with TLS instead of UDP")
 
 
 def names(text: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
+    items = [n.strip() for n in text.split(",") if n.strip()]
+    if not items:
         raise argparse.ArgumentTypeError("expected a comma-separated list")
-    return names
+    return items
 
 
 def host_part(graph: Graph, nodes: list[str] | None, skip: list[str] | None) -> Graph:
