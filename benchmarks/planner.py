@@ -69,7 +69,7 @@ def main() -> None:
         boxes, position, rotation = _query(rng)
         world.set_obstacles(boxes, {"0"})
         result = core.ik.solve(position, rotation, rng, seed=rd.HOME, restarts=core.config.ik_restarts,
-                               timeout=10.0, accept=world.free)
+                               accept=world.free)
         ik_times.append(result.seconds)
         if result.q is None:
             ik_failures += 1

@@ -1,7 +1,8 @@
 """The planner service's logic without ROS: validate a request, find the goal (IK for a TCP pose),
 check it, plan, simplify and time-parameterise (ROS-free; it loads OMPL, so see planning.py on exiting).
 
-Result codes are PlanArm's (requests.py). Every step is bounded by the request's time budget.
+Result codes are PlanArm's (requests.py). IK is bounded by its restarts (a count: the answer does not depend on
+the machine's load), the OMPL search by the request's time budget.
 """
 
 from __future__ import annotations
@@ -19,9 +20,6 @@ from cassl_planner.planning import ArmPlanner, set_seed
 from cassl_planner.requests import (GOAL_IN_COLLISION, INVALID_REQUEST, LIMIT_TOLERANCE, NO_PLAN, OK, UNREACHABLE,
                                     PlanResult, PlannerConfig, arm_positions, finite, limits_error)
 from cassl_planner.timing import parameterise
-
-IK_SHARE = 0.3  # of the budget, at most, for IK
-
 
 class PlannerCore:
     """Collision world + IK + OMPL planner, one per process."""
@@ -49,12 +47,12 @@ class PlannerCore:
         """Plan from a named start to a TCP pose (base_link) or, when goal_joints is given, a joint goal; with
         a seed > 0 the IK restarts and OMPL draw from it alone (the same request gives the same answer)."""
         t0 = time.perf_counter()
-        result = self._plan(t0, start_names, start_positions, goal_position, goal_quaternion, list(goal_joints),
+        result = self._plan(start_names, start_positions, goal_position, goal_quaternion, list(goal_joints),
                             list(obstacles), set(allowed_contacts), table_height, time_budget, int(seed))
         result.planning_time = time.perf_counter() - t0
         return result
 
-    def _plan(self, t0, start_names, start_positions, goal_position, goal_quaternion, goal_joints, obstacles,
+    def _plan(self, start_names, start_positions, goal_position, goal_quaternion, goal_joints, obstacles,
               allowed, table_height, time_budget, seed) -> PlanResult:
         if not (math.isfinite(time_budget) and time_budget >= 0):
             return PlanResult(INVALID_REQUEST, f"time_budget must be >= 0 s, got {time_budget}")
@@ -98,7 +96,7 @@ class PlannerCore:
         if rotation is not None:
             rng = np.random.default_rng(seed) if seed else self.rng
             ik = self.ik.solve(goal_position, rotation, rng, seed=start, restarts=self.config.ik_restarts,
-                               timeout=IK_SHARE * budget, accept=self.world.free)
+                               accept=self.world.free)
             tried = f"{ik.attempts} IK seeds, {ik.seconds:.3f} s"
             if ik.rejected is not None:
                 return PlanResult(GOAL_IN_COLLISION, f"every IK solution for the goal pose is in collision "
@@ -110,10 +108,7 @@ class PlannerCore:
         contacts = self.world.contacts(goal)
         if contacts:
             return PlanResult(GOAL_IN_COLLISION, f"goal configuration is in collision with {', '.join(contacts)}")
-        remaining = budget - (time.perf_counter() - t0)
-        if remaining <= 0:
-            return PlanResult(NO_PLAN, f"time budget of {budget:.3f} s spent before planning", goal=goal)
-        outcome = self.planner.plan(start, goal, remaining, seed)
+        outcome = self.planner.plan(start, goal, budget, seed)
         if outcome.waypoints is None:
             return PlanResult(NO_PLAN, outcome.message, goal=goal)
         c = self.config

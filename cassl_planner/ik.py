@@ -2,8 +2,9 @@
 
 The continuous roll joints are wrapped into [-pi, pi] (the model's limits) after every step, the others are
 clamped to their limits. A solve tries the given seed, then HOME, then uniformly random seeds from `rng`
-until one converges within the tolerances, `restarts` seeds are spent, or the deadline passes. An optional
-`accept(q)` (e.g. "collision-free") makes a converged solution that fails it count as a failed restart.
+until one converges within the tolerances or `restarts` seeds are spent: a count, not a deadline, so the
+answer does not depend on how loaded the machine is. An optional `accept(q)` (e.g. "collision-free") makes a
+converged solution that fails it count as a failed restart.
 """
 
 from __future__ import annotations
@@ -87,13 +88,13 @@ class ArmIK:
         return None
 
     def solve(self, position, rotation, rng: np.random.Generator, seed=None, restarts: int = 20,
-              timeout: float = 0.5, accept: Callable[[np.ndarray], bool] | None = None) -> IKResult:
+              accept: Callable[[np.ndarray], bool] | None = None) -> IKResult:
         """Joint positions placing the chain's tip at (position, 3x3 rotation) in base_link."""
         t0 = time.perf_counter()
         seeds = ([np.asarray(seed, dtype=float)] if seed is not None else []) + [np.array(rd.HOME)]
         rejected = None
         attempts = 0
-        while attempts < restarts and time.perf_counter() - t0 < timeout:
+        while attempts < restarts:
             start = seeds[attempts] if attempts < len(seeds) else rng.uniform(LOWER, UPPER)
             attempts += 1
             q = self.converge(position, rotation, start)

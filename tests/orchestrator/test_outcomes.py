@@ -7,6 +7,7 @@ exception, the re-plan, the lift's shoulder fallback and both judges."""
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -70,11 +71,12 @@ class FakeGraph:
         while not self.stop.wait(0.05):
             self.clock += 0.05
             self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
-                                                       position=[float(v) for v in self.q]))
-            self.executor.sensors.on_hand_status(self._hand_status())
+                                                       position=[float(v) for v in self.q]), _published_now())
+            self.executor.sensors.on_hand_status(self._hand_status(), _published_now())
             if round(self.clock * 20) % 4 == 0:  # a frame at 5 Hz, and perception's (empty) detections of it
                 self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
-                self.executor.sensors.on_depth(to_image_msg(self._depth(), "32FC1", "camera", time_msg(self.clock)))
+                self.executor.sensors.on_depth(to_image_msg(self._depth(), "32FC1", "camera", time_msg(self.clock)),
+                                               _published_now())
                 self.executor.sensors.on_detections(DetectedObjects(header=_header(self.clock)))
 
     def _depth(self) -> np.ndarray:
@@ -107,7 +109,7 @@ class FakeGraph:
             rgb = to_image_msg(np.zeros((480, 640, 3), np.uint8), "rgb8", "camera", time_msg(now))
             depth = to_image_msg(np.ones((480, 640), np.float32), "32FC1", "camera", time_msg(now))
             sensors.on_rgb(rgb)
-            sensors.on_depth(depth)
+            sensors.on_depth(depth, _published_now())
             obj = DetectedObject(id=0, mask_area=900, height_pc=OBJECT_Z, table_height=0.70)
             obj.bbox.x_offset, obj.bbox.y_offset, obj.bbox.width, obj.bbox.height = 300, 220, 40, 30
             sensors.on_detections(DetectedObjects(header=_header(now), objects=[obj]))
@@ -162,6 +164,11 @@ class FakeGraph:
 def _header(t: float):
     from std_msgs.msg import Header
     return Header(stamp=time_msg(t), frame_id="base_link")
+
+
+def _published_now() -> dict:
+    """The MessageInfo of a message published now (what rclpy hands a two-argument callback)."""
+    return {"source_timestamp": time.time_ns()}
 
 
 def _pose(z: float) -> Pose:

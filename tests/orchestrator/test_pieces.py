@@ -115,7 +115,7 @@ def test_the_first_detections_after_a_time_are_the_earliest_frame_not_the_latest
     for t in (0.5, 1.0, 1.5):  # the worker looks only after all three came (a loaded machine)
         header = Header(stamp=time_msg(t))
         sensors.on_rgb(Image(header=header))
-        sensors.on_depth(Image(header=header))
+        sensors.on_depth(Image(header=header), {"source_timestamp": time.time_ns()})
         sensors.on_detections(DetectedObjects(header=header, objects=[DetectedObject(id=int(2 * t))]))
     detections, rgb, _ = sensors.detection_after(0.9, 0.1)
     assert detections.objects[0].id == 2 and rgb.header.stamp == time_msg(1.0)
@@ -133,11 +133,41 @@ def test_sensors_drop_what_came_before_a_restarted_sims_clock():
 
     sensors = Sensors()
     sensors.forget()
-    sensors.on_joints(JointState(header=Header(stamp=time_msg(60.0)), position=[1.0]))  # the old sim's, late
+    old, new = {"source_timestamp": 1}, {"source_timestamp": 2}
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(60.0)), position=[1.0]), old)  # the old sim's, late
     sensors.on_rgb(Image(header=Header(stamp=time_msg(60.0))))
     assert sensors.clock == 60.0
-    sensors.on_joints(JointState(header=Header(stamp=time_msg(2.0)), position=[0.0]))  # the new sim's
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(2.0)), position=[0.0]), new)  # the new sim's
     assert sensors.clock == 2.0 and list(sensors.joints.position) == [0.0] and not sensors.rgb
     assert sensors.joints_after(1.0, 0.05).position[0] == 0.0
     sensors.on_rgb(Image(header=Header(stamp=time_msg(1.9))))  # a frame a little older than the clock is kept
     assert list(sensors.rgb) == [1.9]
+
+
+def test_what_a_close_did_is_read_from_messages_published_after_its_result():
+    """Under load, joint states, hand statuses and depth frames sent during a close can still be arriving
+    after its result came, stamped later than the clock the orchestrator had then: they do not count, the
+    first published after the result does (the CI failure where a lift started from a mid-squeeze arm)."""
+    from robotiq_3f_interfaces.msg import Status
+    from sensor_msgs.msg import Image, JointState
+    from std_msgs.msg import Header
+
+    from cassl.orchestrator.sensors import Sensors
+    from cassl.ros_time import time_msg
+
+    sensors, result_came = Sensors(), 1_000_000
+    clock_then = sensors.clock
+    during, after = {"source_timestamp": result_came - 10}, {"source_timestamp": result_came + 10}
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(5.0)), position=[0.1]), during)  # the backlog
+    sensors.on_hand_status(Status(finger_a_position=100), during)
+    sensors.on_depth(Image(header=Header(stamp=time_msg(5.0)), height=1), during)
+    assert sensors.joints_after(clock_then, 0.01).position[0] == 0.1  # what a stamp after the clock would take
+    assert sensors.joints_published_after(result_came, 0.01) is None
+    assert sensors.hand_status_published_after(result_came, 0.01) is None
+    assert sensors.depth_published_after(result_came, 0.01) is None
+    sensors.on_joints(JointState(header=Header(stamp=time_msg(5.1)), position=[0.2]), after)
+    sensors.on_hand_status(Status(finger_a_position=200), after)
+    sensors.on_depth(Image(header=Header(stamp=time_msg(5.1)), height=2), after)
+    assert sensors.joints_published_after(result_came, 0.01).position[0] == 0.2
+    assert sensors.hand_status_published_after(result_came, 0.01).finger_a_position == 200
+    assert sensors.depth_published_after(result_came, 0.01).height == 2

@@ -38,7 +38,7 @@ def test_ik_reaches_sampled_poses_within_limits():
     ik = ArmIK()
     for q in rng.uniform(LOWER, UPPER, (15, 7)):
         pos, rot = tcp_chain().pose(q)
-        result = ik.solve(pos, rot, rng, restarts=50, timeout=5.0)
+        result = ik.solve(pos, rot, rng, restarts=50)
         assert result.q is not None
         assert np.all(result.q >= LOWER) and np.all(result.q <= UPPER)
         got_pos, got_rot = tcp_chain().pose(result.q)
@@ -46,7 +46,7 @@ def test_ik_reaches_sampled_poses_within_limits():
 
 
 def test_ik_gives_up_on_an_unreachable_pose_within_its_limits():
-    result = ArmIK().solve([2.5, 0.0, 1.0], np.eye(3), np.random.default_rng(0), restarts=5, timeout=1.0)
+    result = ArmIK().solve([2.5, 0.0, 1.0], np.eye(3), np.random.default_rng(0), restarts=5)
     assert result.q is None and result.attempts == 5 and result.seconds < 1.5 and result.rejected is None
 
 

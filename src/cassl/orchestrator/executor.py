@@ -79,7 +79,6 @@ LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
 SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
 _TCP_CHAIN = tcp_chain()
-HAND_STATUS_AFTER = 3  # hand statuses to wait for after a close: the first could have been sent before it ended
 FRAME_QUEUE = 30  # camera images queued a stream: one dropped under load would change a trial's detection
 STAMP_EPSILON = 1e-6  # s: a scene's first frame is stamped at its change's time or later
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
@@ -171,7 +170,7 @@ class GraphExecutor:
         ns = namespace
         node.create_subscription(Image, f"{ns}/head_camera/rgb/image_raw", s.on_rgb, images, callback_group=group)
         node.create_subscription(Image, f"{ns}/head_camera/depth_registered/image_raw", s.on_depth, images,
-                                 callback_group=group)
+                                 callback_group=group)  # two-argument callbacks get rclpy's MessageInfo
         node.create_subscription(CameraInfo, f"{ns}/head_camera/rgb/camera_info", s.on_info, images,
                                  callback_group=group)
         node.create_subscription(JointState, f"{ns}/joint_states", s.on_joints, 10, callback_group=group)
@@ -335,19 +334,21 @@ class GraphExecutor:
         if "table" in stopped.touched:  # back off so the fingertips can sweep (as cassl_sim.trial does)
             self._back_off(stopped.final_state, poses, msg)
         self._gripper(CLOSED_POSITION, effort_of(c.force), msg)
-        if not self._fingers_on_something():
+        closed = time.time_ns()  # what is published from now on shows the hand closed (see sensors.py)
+        if not self._fingers_on_something(closed):
             raise TrialFailed(GraspTrial.OUTCOME_MISSED, "no finger touches anything after closing")
-        # the squeeze may have pushed the arm: lift from a joint state stamped after the close
-        after_close = self.sensors.joints_after(self.sensors.clock, t.detection)
+        # the squeeze may have pushed the arm: lift from a joint state published after the close
+        after_close = self.sensors.joints_published_after(closed, t.detection)
         if after_close is None:
             raise NodeTimeout(f"no {self.robot}/joint_states after closing within {t.detection:g} s")
         self._move(self._lift(after_close), False, msg, "while lifting", True)
+        lifted = time.time_ns()
         if self.judge == "scene":
             rise = self._object_rise(msg.object_pose.position.z)
             if rise < LIFT_HEIGHT / 2:
                 raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift (rose {100 * rise:.1f} cm)")
             return
-        verdict = self._sensed_verdict(obj, depth, intr)
+        verdict = self._sensed_verdict(obj, depth, intr, lifted)
         if not verdict.success:
             raise TrialFailed(GraspTrial.OUTCOME_SLIPPED, f"object lost during lift: {verdict.detail}")
 
@@ -482,14 +483,13 @@ class GraphExecutor:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"sim scene: {scene.message}")
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
 
-    def _sensed_verdict(self, obj: DetectedObject, depth_before: Image, intr: Intrinsics):
+    def _sensed_verdict(self, obj: DetectedObject, depth_before: Image, intr: Intrinsics, lifted: int):
         """The `sensed` judge (cassl.robot.judge) after the hold: the fingers the hand's status calls stopped
-        on something, and how much of the object's place on the table reads another depth in a frame
-        stamped after the lift ended."""
+        on something, and how much of the object's place on the table reads another depth in a frame; both
+        published after the lift's result came (wall time `lifted`, ns)."""
         t = self.timeouts
-        ended = self.sensors.clock
-        status = self.sensors.hand_status_after(self.sensors.hand_statuses + HAND_STATUS_AFTER, t.gripper)
-        after = self.sensors.depth_after(ended, t.detection)
+        status = self.sensors.hand_status_published_after(lifted, t.gripper)
+        after = self.sensors.depth_published_after(lifted, t.detection)
         if status is None or after is None:
             raise NodeTimeout(f"no {self.robot}/gripper/status or depth frame after the lift within "
                               f"{max(t.gripper, t.detection):g} s")
@@ -524,10 +524,10 @@ class GraphExecutor:
             if timed:
                 msg.execution_time += time.perf_counter() - t0
 
-    def _fingers_on_something(self) -> bool:
-        """Whether the hand's status after the close says a finger stopped on something (a status received
-        after the result: HAND_STATUS_AFTER of them, so none published before it ended counts)."""
-        status = self.sensors.hand_status_after(self.sensors.hand_statuses + HAND_STATUS_AFTER, self.timeouts.gripper)
+    def _fingers_on_something(self, closed: int) -> bool:
+        """Whether the hand's status published after the close's result came (wall time `closed`, ns) says a
+        finger stopped on something."""
+        status = self.sensors.hand_status_published_after(closed, self.timeouts.gripper)
         if status is None:
             raise NodeTimeout(f"no {self.robot}/gripper/status after closing within {self.timeouts.gripper:g} s")
         closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING

@@ -1,9 +1,12 @@
 """What the orchestrator keeps of the robot's streams: recent camera frames by stamp, the robot's clock, the
-arm's joint state, the hand's latest status (with a count: it has no stamp) and the latest detections, each
-waited on from the worker thread.
+arm's joint state, the hand's latest status and the latest detections, each waited on from the worker thread.
 
 The clock is the newest stamp of the joint states and camera frames (no /clock subscription: at 100 Hz it
-would cost the orchestrator more than everything else it receives)."""
+would cost the orchestrator more than everything else it receives). What a motion did is read from messages
+*published* after its result came (their DDS source timestamp, wall time): under load a backlog of messages
+sent during the motion can still be arriving after the result, newer than the clock the orchestrator has
+seen, so neither a stamp after that clock nor a count of messages received after the result tells them
+apart. This needs the robot's and the orchestrator's clocks in step (one machine, or NTP)."""
 
 from __future__ import annotations
 
@@ -24,6 +27,11 @@ def stamp_of(msg) -> float:
     return to_seconds(msg.header.stamp)
 
 
+def published_ns(info: dict) -> int:
+    """When a message was published (wall time, ns), from the MessageInfo rclpy hands a callback."""
+    return info["source_timestamp"]
+
+
 class Sensors:
     """Thread-safe latest values of the subscribed streams; subscription callbacks feed it."""
 
@@ -33,9 +41,11 @@ class Sensors:
         self.depth: OrderedDict[float, Image] = OrderedDict()
         self.info: CameraInfo | None = None
         self.clock = 0.0
+        self.depth_published: OrderedDict[float, int] = OrderedDict()  # a depth image's stamp -> published_ns
         self.joints: JointState | None = None
+        self.joints_published = 0  # ns
         self.hand_status: Status | None = None
-        self.hand_statuses = 0  # how many have come
+        self.hand_status_published = 0  # ns
         self.detections: OrderedDict[float, DetectedObjects] = OrderedDict()  # by stamp, the latest KEPT_FRAMES
 
     def forget(self) -> None:
@@ -46,8 +56,9 @@ class Sensors:
     def _forget(self) -> None:
         self.rgb.clear()
         self.depth.clear()
+        self.depth_published.clear()
         self.detections.clear()
-        self.clock, self.joints = 0.0, None
+        self.clock, self.joints, self.joints_published = 0.0, None, 0
 
     def _clock_went_back(self, stamp: float) -> None:
         """Under the lock: a stamp CLOCK_BACK older than the clock means the sim restarted and what is kept is
@@ -55,35 +66,40 @@ class Sensors:
         if stamp < self.clock - CLOCK_BACK:
             self._forget()
 
-    def _keep(self, frames: OrderedDict, msg: Image) -> None:
-        with self._changed:
-            stamp = stamp_of(msg)
-            self._clock_went_back(stamp)
-            frames[stamp] = msg
-            self.clock = max(self.clock, stamp)
-            while len(frames) > KEPT_FRAMES:
-                frames.popitem(last=False)
-            self._changed.notify_all()
+    def _keep(self, frames: OrderedDict, msg: Image) -> float:
+        """Under the lock: keep a frame by its stamp (the latest KEPT_FRAMES); returns the stamp."""
+        stamp = stamp_of(msg)
+        self._clock_went_back(stamp)
+        frames[stamp] = msg
+        self.clock = max(self.clock, stamp)
+        while len(frames) > KEPT_FRAMES:
+            frames.popitem(last=False)
+        self._changed.notify_all()
+        return stamp
 
     def on_rgb(self, msg: Image) -> None:
-        self._keep(self.rgb, msg)
+        with self._changed:
+            self._keep(self.rgb, msg)
 
-    def on_depth(self, msg: Image) -> None:
-        self._keep(self.depth, msg)
+    def on_depth(self, msg: Image, info: dict) -> None:
+        with self._changed:
+            self.depth_published[self._keep(self.depth, msg)] = published_ns(info)
+            for stamp in [s for s in self.depth_published if s not in self.depth]:
+                del self.depth_published[stamp]
 
     def on_info(self, msg: CameraInfo) -> None:
         self.info = msg
 
-    def on_joints(self, msg: JointState) -> None:
+    def on_joints(self, msg: JointState, info: dict) -> None:
         with self._changed:
             self._clock_went_back(stamp_of(msg))
-            self.joints = msg
+            self.joints, self.joints_published = msg, published_ns(info)
             self.clock = max(self.clock, stamp_of(msg))
             self._changed.notify_all()
 
-    def on_hand_status(self, msg: Status) -> None:
+    def on_hand_status(self, msg: Status, info: dict) -> None:
         with self._changed:
-            self.hand_status, self.hand_statuses = msg, self.hand_statuses + 1
+            self.hand_status, self.hand_status_published = msg, published_ns(info)
             self._changed.notify_all()
 
     def on_detections(self, msg: DetectedObjects) -> None:
@@ -103,19 +119,24 @@ class Sensors:
         return self.wait(lambda: self.joints if self.joints is not None and stamp_of(self.joints) > t else None,
                          timeout)
 
+    def joints_published_after(self, wall_ns: int, timeout: float) -> JointState | None:
+        """The latest joint state, once one published after wall time `wall_ns` has come."""
+        return self.wait(lambda: self.joints if self.joints_published > wall_ns else None, timeout)
+
     def perception_current(self) -> bool:
         """Whether a detection (of any objects) is stamped within the clock: perception has processed a frame of
         the camera as it is now, not only the frames of a sim that restarted since."""
         with self._changed:
             return any(0.0 < stamp <= self.clock for stamp in self.detections)
 
-    def hand_status_after(self, count: int, timeout: float) -> Status | None:
-        """The hand's status once `count` of them have come (count them from `hand_statuses`)."""
-        return self.wait(lambda: self.hand_status if self.hand_statuses >= count else None, timeout)
+    def hand_status_published_after(self, wall_ns: int, timeout: float) -> Status | None:
+        """The hand's latest status, once one published after wall time `wall_ns` has come."""
+        return self.wait(lambda: self.hand_status if self.hand_status_published > wall_ns else None, timeout)
 
-    def depth_after(self, t: float, timeout: float) -> Image | None:
-        """The first depth image stamped after sim time t."""
-        return self.wait(lambda: next((d for s, d in self.depth.items() if s > t), None), timeout)
+    def depth_published_after(self, wall_ns: int, timeout: float) -> Image | None:
+        """The first depth image published after wall time `wall_ns`."""
+        return self.wait(lambda: next((self.depth[s] for s, p in self.depth_published.items() if p > wall_ns),
+                                      None), timeout)
 
     def detection_after(self, t: float, timeout: float) -> tuple[DetectedObjects, Image, Image] | None:
         """The first detections (one object or more) stamped after sim time t, with their RGB and depth images:
