@@ -1,7 +1,7 @@
 """`cassl run --profile smoke` through the multi-process graph: killed mid-stage (SIGKILL to the launcher's
 process group), run again and stopped by SIGINT as a training starts, run again to the end; then its bags,
-indices, curriculum, checkpoints and evaluation; and against it, two robots killed and resumed, and a study
-with every kind of node killed in turn.
+indices, curriculum, checkpoints and evaluation; and against it, a study on two robots with every kind of
+node killed in turn, whose batch trials must each do what the one robot did.
 
 One run serves both tests: the smoke experiment takes minutes here, and an uninterrupted run would only
 repeat what the resumed one shows (every output is checked after the resume).
@@ -197,42 +197,6 @@ def _records(bags: list[Path]) -> list:
         return [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]
 
 
-def test_two_robots_killed_and_resumed_record_every_trial_once_as_one_robot_did(resumed_run, tmp_path):
-    """`cassl collect --robots 2`: SIGKILLed after 20 trials, run again to the end; every planned trial is in
-    the bags exactly once, both robots ran some, and each trial did exactly what it did on the one robot of
-    the experiment run (same detection, patch, controls, grasp pose and outcome: a trial depends on its plan
-    entry alone, not on the robot, on what that robot ran before, or on the kill)."""
-    one_robot_dir, code = resumed_run.run_dir, resumed_run.code
-    assert code == 0
-    run_dir, log = tmp_path / "two", tmp_path / "two.log"
-    domain, lock = claim_domain_id()
-    env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
-    command = [sys.executable, "-m", "cassl.cli", "collect", "--profile", "smoke", "--robots", "2",
-               "--run-dir", str(run_dir), "--domain-id", str(domain)]
-    try:
-        first = subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                                 start_new_session=True)
-        reached = _wait_for_line(first, log, re.compile(r"\(20/\d+ in all\)"), RUN_TIMEOUT)
-        if first.poll() is None:
-            os.killpg(first.pid, signal.SIGKILL)
-        first.wait(30)
-        assert reached, log.read_text()[-3000:]
-        time.sleep(2)
-        second = subprocess.run(command, env=env, capture_output=True, text=True, timeout=RUN_TIMEOUT)
-    finally:
-        lock.close()
-    assert second.returncode == 0, second.stdout[-3000:]
-    plan = [t for t in experiment_plan(load_profile("smoke"), object_splits) if t.phase == SENSITIVITY]
-    two = _records(closed_bags(run_dir / "bags"))
-    ids = [m.trial_id for m in two]
-    assert sorted(ids) == [t.trial_id for t in plan]  # every planned trial, none twice
-    assert {m.robot for m in two} == {"/robot_0", "/robot_1"}
-    one = {m.trial_id: m for m in _records(closed_bags(one_robot_dir / "bags")) if m.phase == SENSITIVITY}
-    assert {m.robot for m in one.values()} == {""}
-    for m in two:
-        assert _same(m, one[m.trial_id]), (m.trial_id, _differences(m, one[m.trial_id]))
-
-
 def _same(a, b) -> bool:
     """Whether two records of a trial saw and did the same: the same object, detection box, patch, controls,
     outcome (and the judge's rise for a slip); heights and the grasp pose equal to 10 micrometres (a
@@ -264,8 +228,9 @@ FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "r
 def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as_undisturbed(resumed_run, tmp_path):
     """`cassl study --profile smoke --methods cassl --robots 2` while every kind of node is SIGKILLed in turn,
     one every 14 trials: it finishes with exit 0, every planned trial of each session is in the bags exactly
-    once, each batch trial did what it did in the undisturbed one-robot run (so the indices and the curriculum
-    are the same), every model is evaluated on the same placements and the study's report is written."""
+    once, each batch trial did what it did in the undisturbed one-robot run, on whichever robot and after
+    whichever kill (a trial depends on its plan entry alone; so the indices and the curriculum are the same),
+    every model is evaluated on the same placements and the study's report is written."""
     run_dir, code = resumed_run.run_dir, resumed_run.code
     assert code == 0
     folder, log = tmp_path / "study", tmp_path / "study.log"
@@ -298,6 +263,7 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == SENSITIVITY}
     batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == SENSITIVITY]
     assert len(batch) == len(undisturbed)
+    assert {m.robot for m in batch} == {"/robot_0", "/robot_1"} and {m.robot for m in undisturbed.values()} == {""}
     differ = {(m.trial_id, m.robot): _differences(m, undisturbed[m.trial_id]) for m in batch
               if not _same(m, undisturbed[m.trial_id])}
     assert not differ, (differ, faults.killed)

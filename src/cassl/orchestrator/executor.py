@@ -325,7 +325,8 @@ class GraphExecutor:
         approach = line_waypoints(self.ik, q_pre, poses.approach(LINE_STEPS)[1:], poses.rotation)
         if approach is None:
             raise TrialFailed(GraspTrial.OUTCOME_UNREACHABLE, "no IK solution along the approach line")
-        opening = self.hand.submit(self._open_in_mode, c.mode, msg)  # the mode's spread while the arm moves
+        self._grasping_mode(c.mode)  # before the arm moves: the sim checks a kinematic path with the mode's spread
+        opening = self.hand.submit(self._gripper, OPEN_POSITION, 0.0, msg, False)  # open while the arm moves
         try:
             self._move(to_pre.trajectory, False, msg, "to the pre-grasp")
         finally:
@@ -503,12 +504,13 @@ class GraphExecutor:
         return judge(fingers, moved_share(mask, before, depth_metres(after), self.judge_config),
                      self.judge_config)
 
-    def _open_in_mode(self, mode: int, msg: GraspTrial) -> None:
-        """The hand's mode (the spread of fingers B and C; a Robotiq hand re-opens on a mode change), then open."""
+    def _grasping_mode(self, mode: int) -> None:
+        """The hand's mode: the spread of fingers B and C (a Robotiq hand re-opens on a mode change). Set
+        before the arm moves, not beside it: in the sim the order of the two decided which spread a
+        kinematic move to the pre-grasp was checked with."""
         request = ChangeGraspingMode.Request(mode=GraspingMode(mode=ROBOTIQ_MODES[mode]))
         if not self.calls.service(self.grasping_mode, request, self.timeouts.gripper).success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"gripper: mode {mode} refused")
-        self._gripper(OPEN_POSITION, 0.0, msg, timed=False)
 
     def _gripper(self, position: float, effort: float, msg: GraspTrial, timed: bool = True):
         """control_msgs/GripperCommand (normalised: 0 open .. 1 closed, effort 0..1 of the grip force range);
