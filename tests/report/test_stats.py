@@ -50,6 +50,12 @@ def test_strata_pool_their_discordant_pairs_and_average_their_differences():
 
 
 def test_mean_interval_is_students_t():
-    out = mean_interval([0.1, 0.2, 0.3])
-    assert out["mean"] == pytest.approx(0.2) and out["ci95"] == pytest.approx([0.2 - 0.2484, 0.2 + 0.2484], abs=1e-3)
+    out = mean_interval([0.4, 0.5, 0.6])
+    assert out["mean"] == pytest.approx(0.5) and out["ci95"] == pytest.approx([0.5 - 0.2484, 0.5 + 0.2484], abs=1e-3)
     assert mean_interval([0.5])["ci95"] is None
+
+
+def test_mean_interval_is_clipped_to_the_range_of_the_quantity():
+    assert mean_interval([0.9, 1.0])["ci95"] == pytest.approx([0.315, 1.0], abs=1e-3)  # t alone: [0.315, 1.585]
+    assert mean_interval([0.0, 0.1])["ci95"] == pytest.approx([0.0, 0.685], abs=1e-3)
+    assert mean_interval([-0.9, -1.0], (-1.0, 1.0))["ci95"] == pytest.approx([-1.0, -0.315], abs=1e-3)

@@ -55,13 +55,15 @@ def paired_difference(a: Sequence[int], b: Sequence[int], resamples: int = 10000
             "a_only": a_only, "b_only": b_only, "pairs": int(d.size), "mcnemar_p": mcnemar_exact(a_only, b_only)}
 
 
-def mean_interval(values: Sequence[float]) -> dict:
-    """The mean of per-replicate values with its 95% t interval (no interval for a single value)."""
+def mean_interval(values: Sequence[float], bounds: tuple[float, float] = (0.0, 1.0)) -> dict:
+    """The mean of per-replicate values with its 95% t interval, clipped to `bounds`, the range the quantity
+    can take (a rate's [0, 1], a difference of rates' [-1, 1]); no interval for a single value."""
     from scipy.stats import t
 
     v = np.asarray(values, dtype=float)
+    m = float(v.mean())
     if len(v) < 2:
-        return {"mean": round(float(v.mean()), 4), "ci95": None, "n": len(v)}
+        return {"mean": round(m, 4), "ci95": None, "n": len(v)}
     half = float(t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
-    return {"mean": round(float(v.mean()), 4), "ci95": [round(float(v.mean()) - half, 4),
-                                                        round(float(v.mean()) + half, 4)], "n": len(v)}
+    low, high = max(m - half, bounds[0]), min(m + half, bounds[1])
+    return {"mean": round(m, 4), "ci95": [round(low, 4), round(high, 4)], "n": len(v)}

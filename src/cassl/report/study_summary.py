@@ -151,7 +151,7 @@ def aggregate(replicates: list[dict], methods: list[str], sets: list[str], novel
             mine = np.stack([outcomes(m, novel) for m in models])
             theirs = np.stack([outcomes(m, novel) for m in refs])
             row["vs_cassl"] = paired_difference(mine, theirs)
-            row["vs_cassl_seeds"] = mean_interval(list(mine.mean(axis=1) - theirs.mean(axis=1)))
+            row["vs_cassl_seeds"] = mean_interval(list(mine.mean(axis=1) - theirs.mean(axis=1)), (-1.0, 1.0))
         out[name] = row
     return out
 
