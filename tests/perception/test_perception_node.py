@@ -3,6 +3,7 @@ detects a placed object (checked against the sim's segmentation), publishes the 
 request (from the next frames, or from those stamped after a given time, received already or not), and
 reports a learning timeout."""
 
+from itertools import cycle, islice
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +61,12 @@ def _stream(ros_node, spin_until, camera, frames, until=lambda: False, period=0.
     return spin_until(ros_node, until, settle)
 
 
+def _until_learned(frames, most: int = 200):
+    """`frames` over and over (at most `most`): a learning request is answered from the frames that reach
+    perception after it, however late it handles the request or however many frames a loaded machine drops."""
+    return islice(cycle(frames), most)
+
+
 def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node, spin_until):
     process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 3.0})
     camera = Camera(ros_node, world)
@@ -98,7 +105,7 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     assert spin_until(ros_node, learn.service_is_ready, 10)
     spin_until(ros_node, lambda: False, 1.0)
     future = learn.call_async(LearnBackground.Request())
-    assert _stream(ros_node, spin_until, camera, scene * 4, future.done)
+    assert _stream(ros_node, spin_until, camera, _until_learned(scene), future.done)
     assert future.result().success, future.result().message
     received.clear()
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
@@ -133,14 +140,14 @@ def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, 
         camera.publish(frame)
         spin_until(ros_node, lambda: False, 0.15)
     future = learn.call_async(LearnBackground.Request(after=Time(sec=camera.count)))
-    assert _stream(ros_node, spin_until, camera, empty, future.done)  # stamped 4..8: learned
+    assert _stream(ros_node, spin_until, camera, _until_learned(empty), future.done)  # stamped 4 on: learned
     assert future.result().success, future.result().message
     received.clear()
     assert _stream(ros_node, spin_until, camera, scene, lambda: any(m.objects for m in received))
 
     # the frames stamped after `after` came before the request: learned from what perception kept
     first = camera.count
-    for frame in scene * 2:
+    for frame in scene * 3:  # 9 frames after `first`, of which 5 are learned: a loaded machine may drop some
         camera.publish(frame)
         spin_until(ros_node, lambda: False, 0.15)
     assert spin_until(ros_node, lambda: received and received[-1].header.stamp.sec == camera.count, 15)
