@@ -21,6 +21,7 @@ from cassl_sim.world import SimWorld
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "perception.yaml"
 FRAME = "head_camera_rgb_optical_frame"
+LEARN_TIMEOUT = 10.0  # the node's default; 3 s failed twice in 15 passes on 2 cores running two suites at once
 
 
 class Camera:
@@ -68,7 +69,7 @@ def _until_learned(frames, most: int = 200):
 
 
 def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node, spin_until):
-    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 3.0})
+    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": LEARN_TIMEOUT})
     camera = Camera(ros_node, world)
     received: list[DetectedObjects] = []
     debug: list[Image] = []
@@ -115,15 +116,16 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     # still queued when the request came would be learned)
     assert spin_until(ros_node, lambda: received[-1].header.stamp.sec == camera.count, 10)
     future = learn.call_async(LearnBackground.Request())
-    assert spin_until(ros_node, future.done, 10)
-    assert not future.result().success and "within 3.0 s" in future.result().message
+    assert spin_until(ros_node, future.done, LEARN_TIMEOUT + 10)
+    assert not future.result().success and f"within {LEARN_TIMEOUT} s" in future.result().message
     assert process.poll() is None
 
 
 def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, start_node, ros_node, spin_until):
     """Frames with an object stamped before `after` are not learned (the object stays foreground); frames
     received before the request but stamped after `after` are learned without waiting for new ones."""
-    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 3.0, "learn_on_start": False})
+    process = start_node("perception", params_file=CONFIG,
+                         parameters={"learn_timeout": LEARN_TIMEOUT, "learn_on_start": False})
     camera = Camera(ros_node, world)
     received: list[DetectedObjects] = []
     ros_node.create_subscription(DetectedObjects, "/perception/objects", received.append, 10)
@@ -152,7 +154,7 @@ def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, 
         spin_until(ros_node, lambda: False, 0.15)
     assert spin_until(ros_node, lambda: received and received[-1].header.stamp.sec == camera.count, 15)
     future = learn.call_async(LearnBackground.Request(after=Time(sec=first)))
-    assert spin_until(ros_node, future.done, 15)  # the answer comes within learn_timeout (3 s) of the request
+    assert spin_until(ros_node, future.done, LEARN_TIMEOUT + 5)  # the answer comes within learn_timeout
     assert future.result().success, future.result().message
     received.clear()
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
