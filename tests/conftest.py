@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from cassl.launch.launcher import die_with_parent
 from cassl.ros_env import claim_domain_id, remove_stale_shared_memory, ros_environment
 
 
@@ -48,8 +49,9 @@ class NodeProcesses:
             args += ["-p", f"{key}:={value}"]
         args += list(extra_args)
         log = self.cwd / f"{name}-{len(self.processes)}.log"
+        # dies with pytest: a node left running would hold the domain that the next claim of its id reuses
         process = subprocess.Popen(args, env=self.env, cwd=self.cwd, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                                   start_new_session=True)
+                                   start_new_session=True, preexec_fn=die_with_parent)
         self.processes.append((name, process, log))
         return process
 

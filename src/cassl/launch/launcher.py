@@ -45,7 +45,8 @@ def recent_crashes(crashes: list[float]) -> list[float]:
     return [t for t in crashes if now - t < RESPAWN_WINDOW] + [now]
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
+    """In a child before it runs (Popen's preexec_fn): the kernel SIGKILLs it when its parent dies."""
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
@@ -108,7 +109,7 @@ class Launcher:
             [sys.executable, "-m", "cassl.run_node", spec.node, *spec.ros_args(self.run_dir)],
             env={**self.env, **spec.environment}, cwd=self.run_dir, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
-            start_new_session=True, preexec_fn=_die_with_parent,
+            start_new_session=True, preexec_fn=die_with_parent,
         )
         reader = threading.Thread(target=self._relay, args=(spec.name, process), daemon=True)
         reader.start()
