@@ -65,7 +65,7 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
                 for process in (robot, *listening.values()):
                     os.killpg(robot.pid, signal.SIGINT) if process is robot else process.send_signal(signal.SIGINT)
                 robot_code = robot.wait(30)
-                heard = {name: p.communicate(timeout=30)[0] for name, p in listening.items()}
+                heard = {name: _printed(p) for name, p in listening.items()}
     finally:
         lock.close()
     assert learner.returncode == 0, learner.stdout[-3000:] + learner.stderr[-2000:]
@@ -79,6 +79,16 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
     assert sorted(r.trial_id for r in records) == [t.trial_id for t in plan]  # every planned trial, once
     assert any(r.success for r in records) and not all(r.success for r in records)  # the sim grasped through the link
     return {name: int(text.split("received ")[-1]) if "received " in text else -1 for name, text in heard.items()}
+
+
+def _printed(listener: subprocess.Popen) -> str:
+    """What a SIGINTed listener printed; one still running 30 s later is killed (its count comes before its DDS
+    teardown, which once hung in CI with the robot's host gone: "received 28" printed, the process not ended)."""
+    try:
+        return listener.communicate(timeout=30)[0]
+    except subprocess.TimeoutExpired:
+        listener.kill()
+        return listener.communicate()[0]
 
 
 def plain_udp(domain: int, addresses: list[str]) -> dict:
