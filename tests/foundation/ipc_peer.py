@@ -25,6 +25,8 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from cassl.launch.launcher import die_with_parent
+
 READY = "ipc_peer ready"
 
 
@@ -32,7 +34,7 @@ def start_peer(env: dict[str, str], log_path: Path, timeout: float = 30.0) -> su
     """Start a peer in its own session, its output in log_path; return once it has printed READY."""
     with log_path.open("w") as log:
         process = subprocess.Popen([sys.executable, __file__], env=env, stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
+                                   start_new_session=True, preexec_fn=die_with_parent)
     deadline = time.monotonic() + timeout
     while READY not in log_path.read_text():
         if process.poll() is not None or time.monotonic() > deadline:

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cassl.launch.launcher import RESPAWN_LIMIT
+from cassl.launch.launcher import RESPAWN_LIMIT, die_with_parent
 from cassl.ros_env import remove_stale_shared_memory
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -36,7 +36,8 @@ class Launch:
     def __init__(self, graph: Path, env: dict, run_dir: Path, *extra: str) -> None:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "cassl.cli", "launch", str(graph), "--run-dir", str(run_dir), *extra],
-            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+            preexec_fn=die_with_parent,
         )
         Launch.started.append(self.process)
         self.lines: list[str] = []
@@ -216,6 +217,7 @@ class HeldStart:
             [sys.executable, str(Path(__file__).with_name("held_start.py")), str(self.go), "--ros-args",
              "--params-file", str(CONFIG / "demo" / "recorder.yaml"), "-p", f"bag_dir:={self.bags}"],
             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+            preexec_fn=die_with_parent,
         )
         self.lines: list[str] = []
         self.reader = threading.Thread(target=lambda: self.lines.extend(iter(self.process.stdout.readline, "")),

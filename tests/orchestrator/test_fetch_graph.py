@@ -22,6 +22,7 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl_msgs.msg import GraspTrial  # noqa: E402
 from cassl.commands.run import GRAPHS  # noqa: E402
+from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
 from cassl_learner.checkpoints import save_checkpoint  # noqa: E402
@@ -57,7 +58,7 @@ def test_the_fetch_graph_runs_trials_on_the_real_interfaces_only(tmp_path):
                                "--graph", str(_fetch_graph_with_the_sim(tmp_path)), "--run-dir", str(tmp_path / "run"),
                                "--domain-id", str(domain)],
                               env=ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs"), capture_output=True,
-                              text=True, timeout=600)
+                              text=True, timeout=600, start_new_session=True, preexec_fn=die_with_parent)
     finally:
         lock.close()
     assert done.returncode == 0, done.stdout[-4000:]

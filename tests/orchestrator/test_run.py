@@ -33,6 +33,7 @@ from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experimen
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.study import Study, session_name  # noqa: E402
 from cassl.launch.faults import FaultInjector  # noqa: E402
+from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
 from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
@@ -45,7 +46,7 @@ TRAINING_STARTED = re.compile(r"training M(\d) on \d+ trials: started")
 def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "cassl.cli", "run", "--profile", "smoke", "--run-dir", str(run_dir),
                              "--domain-id", str(domain)], env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=die_with_parent)
 
 
 class Launches(NamedTuple):
@@ -180,7 +181,7 @@ def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_pa
         done = subprocess.run([sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint),
                                "--profile", "smoke", "--run-dir", str(out), "--domain-id", str(domain)],
                               env=ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs"), capture_output=True,
-                              text=True, timeout=RUN_TIMEOUT)
+                              text=True, timeout=RUN_TIMEOUT, start_new_session=True, preexec_fn=die_with_parent)
     finally:
         lock.close()
     assert done.returncode == 0, done.stdout[-3000:]
@@ -241,7 +242,7 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     try:
         with FaultInjector(log, FAULT_VICTIMS, every=14, kills=len(FAULT_VICTIMS)) as faults:
             process = subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                                       start_new_session=True)
+                                       start_new_session=True, preexec_fn=die_with_parent)
             try:
                 code = process.wait(RUN_TIMEOUT)
             except subprocess.TimeoutExpired:

@@ -23,6 +23,7 @@ from cassl.experiment.plan import SENSITIVITY, experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.launch import tls  # noqa: E402
 from cassl.launch.graph import load_graph  # noqa: E402
+from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.launch.netns import NetnsHosts, available  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.ros_env import HostLink, claim_domain_id, ros_environment  # noqa: E402
@@ -50,17 +51,20 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
                 sys.executable, "-m", "cassl.cli", "launch", str(CONFIG / "graphs" / "cassl.yaml"), "--nodes",
                 "sim_world", "--address", robot_ip, "--peers", learner_ip, *secure("robot"), "--run-dir",
                 str(tmp_path / "robot"), "--domain-id", str(domain)]), env=env,
-                stdout=(tmp_path / "robot.log").open("w"), stderr=subprocess.STDOUT, start_new_session=True)
+                stdout=(tmp_path / "robot.log").open("w"), stderr=subprocess.STDOUT, start_new_session=True,
+                preexec_fn=die_with_parent)
             listening = {name: subprocess.Popen(hosts.command(2, [sys.executable, str(LISTENER), "300"]),
                                                 env={**env, **make(domain, hosts.addresses)}, text=True,
-                                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+                                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                                start_new_session=True, preexec_fn=die_with_parent)
                          for name, make in strangers.items()}
             try:
                 learner = subprocess.run(hosts.command(1, [
                     sys.executable, "-m", "cassl.cli", "collect", "--profile", str(tmp_path / "split.yaml"),
                     "--skip-nodes", "sim_world", "--address", learner_ip, "--peers", robot_ip, *secure("learner"),
                     "--run-dir", str(tmp_path / "learner"), "--domain-id", str(domain)]),
-                    env=env, capture_output=True, text=True, timeout=400)
+                    env=env, capture_output=True, text=True, timeout=400, start_new_session=True,
+                    preexec_fn=die_with_parent)
             finally:
                 for process in (robot, *listening.values()):
                     os.killpg(robot.pid, signal.SIGINT) if process is robot else process.send_signal(signal.SIGINT)

@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from cassl.launch.launcher import die_with_parent
 from cassl.placement import prompt
 from cassl.placement.prompt import Pose2D
 
@@ -45,7 +46,8 @@ def test_cassl_placement_answers_from_its_console_and_keeps_serving(ros_env, ros
     from geometry_msgs.msg import Pose
 
     process = subprocess.Popen([sys.executable, "-m", "cassl.cli", "placement"], env=ros_env, stdin=subprocess.PIPE,
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               start_new_session=True, preexec_fn=die_with_parent)
     client = ros_node.create_client(SceneCommand, "/placement")
     try:
         assert client.wait_for_service(timeout_sec=30)

@@ -18,6 +18,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import RegionOfInterest
 
+from cassl.launch.launcher import die_with_parent
 from cassl.robot import description as rd
 from cassl.robot import grasp_pose as gp
 from cassl.robot.camera import Intrinsics
@@ -145,7 +146,7 @@ def test_planner_and_perception_stop_cleanly_under_the_launcher(tmp_path, ros_en
         {"name": "planner", "node": "planner", "params": str(CONFIG / "planner.yaml")}]}))
     launch = subprocess.Popen([sys.executable, "-m", "cassl.cli", "launch", str(graph), "--run-dir",
                                str(tmp_path / "run")], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              text=True)
+                              text=True, start_new_session=True, preexec_fn=die_with_parent)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(iter(launch.stdout.readline, "")), daemon=True)
     reader.start()  # the deadline holds even when the launcher prints nothing

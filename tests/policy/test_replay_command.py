@@ -18,6 +18,7 @@ from std_msgs.msg import String
 from cassl.bag.writer import BagWriter
 from cassl.cli import main
 from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.launch.launcher import die_with_parent
 
 RGB, INFO = "/head_camera/rgb/image_raw", "/head_camera/rgb/camera_info"
 FRAMES, PERIOD_NS = 5, 200_000_000  # 0.8 s from first to last frame
@@ -66,7 +67,7 @@ def no_replay_left():
 def replay(tmp_path, ros_env, *args):
     process = subprocess.Popen([sys.executable, "-m", "cassl.cli", "replay", str(tmp_path / "bag"), "--wait-for",
                                 "1", *args], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                               start_new_session=True)
+                               start_new_session=True, preexec_fn=die_with_parent)
     STARTED.append(process)
     return process
 

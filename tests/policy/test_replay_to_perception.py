@@ -20,6 +20,7 @@ from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
 
 from cassl.bag.writer import BagWriter  # noqa: E402
 from cassl.image_conversion import camera_info_msg, from_image_msg, to_image_msg  # noqa: E402
+from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.robot.description import CAMERA_FRAME  # noqa: E402
 from cassl_learner.controls import BINS, CONTROLS  # noqa: E402
 from cassl_sim import objects  # noqa: E402
@@ -106,7 +107,7 @@ def test_replayed_sim_frames_feed_perception_and_the_policy_server(tmp_path, che
     # --wait-for 2: perception's and this test's subscriptions on every camera topic
     replay = subprocess.Popen([sys.executable, "-m", "cassl.cli", "replay", str(tmp_path / "bag"), "--wait-for", "2"],
                               env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                              start_new_session=True)
+                              start_new_session=True, preexec_fn=die_with_parent)
     try:
         first_object = (FIRST_SEC + EMPTY, 0)
         found = lambda: next((d for d in detections if stamp_key(d) >= first_object and len(d.objects) == 1  # noqa

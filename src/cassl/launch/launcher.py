@@ -45,9 +45,12 @@ def recent_crashes(crashes: list[float]) -> list[float]:
     return [t for t in crashes if now - t < RESPAWN_WINDOW] + [now]
 
 
+_prctl = ctypes.CDLL(None, use_errno=True).prctl  # looked up here: no dynamic loading in a forked child
+
+
 def die_with_parent() -> None:
     """In a child before it runs (Popen's preexec_fn): the kernel SIGKILLs it when its parent dies."""
-    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    _prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
 @dataclass
