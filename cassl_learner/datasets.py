@@ -8,9 +8,10 @@ detection, timeout, error) say nothing about the controls and are left out (NaN 
 from __future__ import annotations
 
 import hashlib
+import math
 import zlib
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -59,7 +60,9 @@ class PackedImage:
 @dataclass(frozen=True, eq=False)
 class TrialRecord:
     """One grasp trial as the learner needs it. Boxes are x, y, width, height in full-image pixels;
-    `crop` is the HxWx3 uint8 RGB image around the detection, lying at `crop_roi` (held packed)."""
+    `crop` is the HxWx3 uint8 RGB image around the detection, lying at `crop_roi` (held packed); `object_yaw` is
+    the placed object's yaw in base_link [rad] (0 where the placement gave no pose); `probabilities` the chosen
+    patch's p_ij in control order (empty where no model chose, or the record predates the field)."""
 
     trial_id: int
     session: str
@@ -76,6 +79,8 @@ class TrialRecord:
     rules: np.ndarray
     success: bool
     outcome: int
+    object_yaw: float = 0.0
+    probabilities: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.float32))
 
     @property
     def key(self) -> tuple[str, int]:
@@ -92,6 +97,11 @@ class TrialRecord:
 
 def _box(roi) -> Box:
     return int(roi.x_offset), int(roi.y_offset), int(roi.width), int(roi.height)
+
+
+def yaw_of(q) -> float:
+    """Yaw [rad] of a geometry_msgs/Quaternion (rotation about z of the ZYX Euler angles)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def record_from_message(msg) -> TrialRecord:
@@ -115,7 +125,8 @@ def record_from_message(msg) -> TrialRecord:
         design_row=int(msg.design_row), object_id=str(msg.object_id), crop=crop,
         crop_roi=_box(msg.crop_roi), bbox=_box(msg.detection.bbox), patch=(int(msg.patch_x), int(msg.patch_y)),
         bins=bins, values=values, rules=np.asarray(msg.sampling_rules, dtype=np.uint8),
-        success=bool(msg.success), outcome=int(msg.outcome),
+        success=bool(msg.success), outcome=int(msg.outcome), object_yaw=yaw_of(msg.object_pose.orientation),
+        probabilities=np.asarray(getattr(msg, "probabilities", ()), dtype=np.float32),
     )
 
 
@@ -199,14 +210,16 @@ def concatenate(datasets: Sequence[TrialDataset]) -> TrialDataset:
     return TrialDataset(*(np.concatenate([getattr(d, f.name) for d in datasets]) for f in fields(TrialDataset)))
 
 
-def build_dataset(records: Iterable[TrialRecord], input_size: int, patch_scale: float = 1.0) -> TrialDataset:
-    """The labelled trials' patches (cut from each crop around the applied patch centre) and labels."""
+def build_dataset(records: Iterable[TrialRecord], input_size: int, patch_scale: float = 1.0,
+                  patch_px: int = 0) -> TrialDataset:
+    """The labelled trials' patches (cut from each crop around the applied patch centre; side as
+    patches.patch_side) and labels."""
     labelled = [r for r in records if r.labelled]
     if not labelled:
         raise DatasetError("no labelled trials to train on")
     images = np.stack([
         extract_patch(r.crop, (r.patch[0] - r.crop_roi[0], r.patch[1] - r.crop_roi[1]),
-                      patch_side(r.bbox, patch_scale), input_size)
+                      patch_side(r.bbox, patch_scale, patch_px), input_size)
         for r in labelled
     ])
     return TrialDataset(

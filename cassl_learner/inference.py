@@ -61,6 +61,7 @@ def infer(
     """Score n_patches patches sampled inside box of an HxWx3 uint8 image and pick the best."""
     centres = sample_centres(box, n_patches, rng)
     size = model.config.input_size
-    probs = predict(model, extract_patches(image, centres, patch_side(box, patch_scale), size))
+    side = patch_side(box, patch_scale, model.config.patch_px)
+    probs = predict(model, extract_patches(image, centres, side, size))
     score = np.mean([p.max(axis=1) for p in probs], axis=0)
     return Inference(centres, probs, int(np.argmax(score)))

@@ -3,6 +3,9 @@
 Trunks: 'alexnet' (the paper's conv1-5 + fc6, randomly initialised: no offline ImageNet AlexNet),
 'compact' (a small CNN for small patches on CPU), 'efficientnet_lite0' (ImageNet-pretrained, offline).
 Input: uint8 RGB images (N, H, W, 3) at the trunk's input size; normalised inside with ImageNet stats.
+A frozen network (NetworkConfig.frozen, pretrained trunks only) keeps the trunk's ImageNet features fixed, batch
+norm statistics included, and trains fc6 and the heads. A blind network (NetworkConfig.blind) sees one constant image (the ImageNet mean) in place of every input, in
+training and inference alike: it can learn only which controls work on average (a baseline for the image's worth).
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ from torch.nn import functional as F
 from .controls import BINS
 
 DEFAULT_INPUT = {"alexnet": 224, "compact": 64, "efficientnet_lite0": 112}
+PRETRAINED = ("efficientnet_lite0",)
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
@@ -31,16 +35,28 @@ class NetworkConfig:
     dropout: float = 0.5
     fc7: int = 128
     bins: tuple[int, ...] = BINS
+    blind: bool = False
+    frozen: bool = False
+    patch_px: int = 0  # patches of this side in image pixels, keeping the object's apparent size; 0: the box's side
 
     def __post_init__(self) -> None:
         if self.trunk not in DEFAULT_INPUT:
             raise ValueError(f"unknown trunk {self.trunk!r}; trunks are {', '.join(DEFAULT_INPUT)}")
+        if self.frozen and self.trunk not in PRETRAINED:
+            raise ValueError(f"only a pretrained trunk ({', '.join(PRETRAINED)}) can be frozen, not {self.trunk!r}")
+        if self.patch_px < 0:
+            raise ValueError(f"patch_px must be 0 (the box's side) or a side in pixels, got {self.patch_px}")
         if self.input_size < 32:
             raise ValueError(f"input_size must be at least 32 px, got {self.input_size}")
 
     def to_dict(self) -> dict:
+        """The fields as JSON values; `blind`, `frozen` and `patch_px` only when set, so the dicts of other networks
+        (and the digests of checkpoints and runs made before the fields existed) stay as they were."""
         d = asdict(self)
         d["bins"] = list(self.bins)
+        for name in ("blind", "frozen", "patch_px"):
+            if not d[name]:
+                del d[name]
         return d
 
     @classmethod
@@ -118,21 +134,38 @@ class PolicyNet(nn.Module):
                           nn.Linear(config.fc7, n))
             for n in config.bins
         )
+        if config.frozen:
+            self.trunk[0].requires_grad_(False)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1) * 255.0, persistent=False)
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1) * 255.0, persistent=False)
+
+    def train(self, mode: bool = True) -> "PolicyNet":
+        """nn.Module.train; a frozen trunk stays in eval mode (its batch norm statistics are ImageNet's)."""
+        super().train(mode)
+        if self.config.frozen:
+            self.trunk[0].eval()
+        return self
 
     def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
         """uint8 (N, H, W, 3) -> one logit tensor (N, bins_i) per control."""
         x = (images.permute(0, 3, 1, 2).float() - self.mean) / self.std
+        if self.config.blind:
+            x = torch.zeros_like(x)
         features = self.fc6_dropout(self.trunk(x))
         return tuple(head(features) for head in self.heads)
 
 
-def grasp_loss(logits: Sequence[torch.Tensor], bins: torch.Tensor, success: torch.Tensor) -> torch.Tensor:
+def grasp_loss(logits: Sequence[torch.Tensor], bins: torch.Tensor, success: torch.Tensor,
+               mask: torch.Tensor | None = None) -> torch.Tensor:
     """Eqn. 3: per control, binary cross-entropy of the applied bin's sigmoid against the outcome;
-    summed over the controls, averaged over the batch."""
+    summed over the controls, averaged over the batch. `mask` (N, 6) leaves examples out of a control's term:
+    each control averages over its unmasked examples."""
     total = logits[0].new_zeros(())
     for i, z in enumerate(logits):
         applied = z.gather(1, bins[:, i : i + 1]).squeeze(1)
-        total = total + F.binary_cross_entropy_with_logits(applied, success)
+        if mask is None:
+            total = total + F.binary_cross_entropy_with_logits(applied, success)
+        else:
+            terms = F.binary_cross_entropy_with_logits(applied, success, reduction="none")
+            total = total + (terms * mask[:, i]).sum() / mask[:, i].sum().clamp(min=1.0)
     return total

@@ -1,6 +1,7 @@
 """Patch geometry shared by training and inference: square patches centred inside an object's box.
 
-A patch centred at pixel (x, y) has side s = patch_scale * max(box w, box h) and covers the pixels
+A patch centred at pixel (x, y) has side s = patch_scale * max(box w, box h) (or a fixed side in pixels, which
+keeps the object's apparent size in the patch) and covers the pixels
 x - s//2 .. x - s//2 + s - 1 (likewise in y); pixels outside the image repeat the border. It is
 resized to the network's input size.
 """
@@ -12,11 +13,11 @@ import numpy as np
 Box = tuple[int, int, int, int]  # x, y, width, height [px]
 
 
-def patch_side(box: Box, patch_scale: float) -> int:
-    """Side of the patches for an object box."""
+def patch_side(box: Box, patch_scale: float, fixed: int = 0) -> int:
+    """Side of the patches for an object box: `fixed` pixels when given, else patch_scale times its larger side."""
     if box[2] <= 0 or box[3] <= 0:
         raise ValueError(f"box {box} has no area")
-    return max(2, round(patch_scale * max(box[2], box[3])))
+    return fixed if fixed > 0 else max(2, round(patch_scale * max(box[2], box[3])))
 
 
 def sample_centres(box: Box, n: int, rng: np.random.Generator) -> np.ndarray:

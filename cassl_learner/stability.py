@@ -17,13 +17,13 @@ from cassl_learner.controls import NAMES
 from cassl_learner.curriculum import importance_first, rank
 from cassl_learner.design import Design, rows_per_sample
 from cassl_learner.sensitivity import Indices, SensitivityError, analyze, surrogate_indices
-from cassl_learner.surrogates import fit_surrogate
+from cassl_learner.surrogates import fit
 
 
-def _indices(design: Design, y: np.ndarray, source: str, seed: int, surrogate_n: int) -> Indices:
+def _indices(design: Design, y: np.ndarray, source: str, seed: int, surrogate_n: int, surrogate: str) -> Indices:
     if source == "trials":
         return analyze(design, y, num_resamples=2, seed=seed)
-    return surrogate_indices(fit_surrogate(design.values, y), surrogate_n, seed, num_resamples=2)
+    return surrogate_indices(fit(surrogate, design.values, y), surrogate_n, seed, num_resamples=2)
 
 
 def _orders(indices: Indices) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -31,14 +31,14 @@ def _orders(indices: Indices) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 
 def ranking_stability(design: Design, outcomes: np.ndarray, source: str, resamples: int, seed: int,
-                      surrogate_n: int = 512) -> dict:
+                      surrogate_n: int = 512, surrogate: str = "additive") -> dict:
     """Bootstrap the base samples `resamples` times; the Eqn. 2 and importance-first orders' frequencies."""
     if source not in ("trials", "surrogate"):
         raise ValueError(f"source must be 'trials' or 'surrogate', not {source!r}")
     block = rows_per_sample(design.calc_second_order)
     y = np.asarray(outcomes, dtype=float).reshape(design.n, block)
     values = design.values.reshape(design.n, block, -1)
-    original = _orders(_indices(design, y.ravel(), source, seed, surrogate_n))
+    original = _orders(_indices(design, y.ravel(), source, seed, surrogate_n, surrogate))
     rng = np.random.default_rng([seed, resamples])
     orders: list[tuple[tuple[str, ...], tuple[str, ...]]] = []
     failed = 0
@@ -46,7 +46,7 @@ def ranking_stability(design: Design, outcomes: np.ndarray, source: str, resampl
         pick = rng.integers(design.n, size=design.n)
         resampled = Design(design.n, design.seed, values[pick].reshape(len(design), -1), design.calc_second_order)
         try:
-            orders.append(_orders(_indices(resampled, y[pick].ravel(), source, seed, surrogate_n)))
+            orders.append(_orders(_indices(resampled, y[pick].ravel(), source, seed, surrogate_n, surrogate)))
         except (SensitivityError, ValueError):  # a resample without variance, or non-finite indices
             failed += 1
     out: dict = {"source": source, "resamples": resamples, "failed": failed}

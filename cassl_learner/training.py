@@ -2,7 +2,8 @@
 
 The loop, top to bottom: split the objects into train and validation, build (or take) the model, then
 each epoch draw len(train) examples with replacement (weight new_weight for the newest stage's
-examples, 1 for older ones), take Adam steps on the Eqn. 3 loss, and score the validation set.
+examples, 1 for older ones), turn them by random theta bins when `rotate_theta` is set (cassl_learner.augment),
+take Adam steps on the Eqn. 3 loss, and score the validation set.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import torch
 
+from .augment import rotate_theta
 from .datasets import DatasetError, TrialDataset
 from .network import NetworkConfig, PolicyNet, grasp_loss
 
@@ -28,9 +30,15 @@ class TrainConfig:
     val_fraction: float = 0.2
     seed: int = 0
     device: str = "cpu"
+    rotate_theta: bool = False
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "network": self.network.to_dict()}
+        """The fields as JSON values; `rotate_theta` only when set, so the digests of configs made before it
+        existed stay as they were."""
+        d = {**asdict(self), "network": self.network.to_dict()}
+        if not self.rotate_theta:
+            del d["rotate_theta"]
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "TrainConfig":
@@ -57,6 +65,13 @@ def draw_epoch(stages: np.ndarray, new_weight: float, generator: torch.Generator
 def _batch(data: TrialDataset, index: np.ndarray, device: str) -> tuple[torch.Tensor, ...]:
     return (torch.from_numpy(data.images[index]).to(device), torch.from_numpy(data.bins[index]).to(device),
             torch.from_numpy(data.success[index]).to(device))
+
+
+def _augmented_batch(data: TrialDataset, index: np.ndarray, device: str,
+                     rng: np.random.Generator) -> tuple[torch.Tensor, ...]:
+    images, bins, mask = rotate_theta(data.images[index], data.bins[index], rng)
+    return (torch.from_numpy(images).to(device), torch.from_numpy(bins).to(device),
+            torch.from_numpy(data.success[index]).to(device), torch.from_numpy(mask).to(device))
 
 
 def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device: str = "cpu") -> dict:
@@ -89,6 +104,7 @@ def train_stage(
         raise DatasetError(f"all {len(data)} training trials {word}: nothing to learn from")
     torch.manual_seed(config.seed)
     rng = torch.Generator().manual_seed(config.seed)
+    turns = np.random.default_rng(config.seed)
     train_idx, val_idx = split_by_object(data.objects, config.val_fraction, config.seed)
     train, val = data.subset(train_idx), data.subset(val_idx)
     if model is None:
@@ -96,7 +112,7 @@ def train_stage(
     elif model.config != config.network:
         raise ValueError(f"model is {model.config}, config asks for {config.network}")
     model.to(config.device)
-    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+    optimizer = torch.optim.Adam([p for p in model.parameters() if p.requires_grad], lr=config.lr)
 
     history = []
     for epoch in range(config.epochs):
@@ -104,14 +120,18 @@ def train_stage(
         draws = draw_epoch(train.stages, config.new_weight, rng)
         total = 0.0
         for start in range(0, len(draws), config.batch_size):
-            images, bins, success = _batch(train, draws[start : start + config.batch_size], config.device)
-            if len(images) < 2:  # batch norm needs two examples
+            index = draws[start : start + config.batch_size]
+            if len(index) < 2:  # batch norm needs two examples
                 continue
-            loss = grasp_loss(model(images), bins, success)
+            if config.rotate_theta:
+                images, bins, success, mask = _augmented_batch(train, index, config.device, turns)
+            else:
+                (images, bins, success), mask = _batch(train, index, config.device), None
+            loss = grasp_loss(model(images), bins, success, mask)
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
-            total += loss.item() * len(images)
+            total += loss.item() * len(index)
         row = {"epoch": epoch, "train_loss": total / len(draws)}
         if len(val):
             row.update({f"val_{k}": v for k, v in evaluate(model, val, device=config.device).items()})

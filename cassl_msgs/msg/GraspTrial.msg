@@ -48,6 +48,8 @@ GraspControls controls
 uint8[6] sampling_rules
 geometry_msgs/Pose grasp_pose             # gripper pose at z_G, base_link
 string model_id                           # checkpoint that chose the controls ("" if none)
+float32[] probabilities                   # the chosen patch's p_ij, all bins of all controls in GraspControls
+                                          # order (the policy's answer; empty if no model chose)
 
 bool success
 uint8 outcome

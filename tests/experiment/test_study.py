@@ -124,3 +124,31 @@ def test_a_killed_study_resumes_without_running_a_trial_twice(profile, tmp_path)
     s3, lines = study(profile, tmp_path, third, methods, done={k: dict(v) for k, v in s2.done.items()})
     s3.run()
     assert third.calls == [] and not any(line[0].endswith("started") or "training" in line[0] for line in lines)
+
+
+def test_a_study_evaluates_its_baselines_on_m0s_placements(profile, tmp_path):
+    settings = dataclasses.replace(profile.study, training_seeds=3, blind_baselines=True)
+    profile = dataclasses.replace(profile, study=settings)
+    assert settings.baselines == ("M0_t1", "M0_t2", "blind", "modal")
+    executor = SyntheticExecutor()
+    s, _ = study(profile, tmp_path, executor, methods=("random_exploration",))
+    s.run()
+    plan = s.plans[0]
+    assert Counter(executor.sessions) == {session_name(0, u): plan.trials(u)
+                                          for u in ("batch", *settings.baselines, "random_exploration")}
+    assert sum(Counter(executor.sessions).values()) == s.planned
+    results = json.loads((tmp_path / "seed_0" / "results.json").read_text())
+    m0 = results["M0"]["sets"]
+    baselines = results["baselines"]
+    assert list(baselines) == list(settings.baselines)
+    for name, b in baselines.items():  # every baseline on M0's placements, in M0's order
+        assert {k: v["index"] for k, v in b["sets"].items()} == {k: v["index"] for k, v in m0.items()}, name
+    assert [baselines[n]["training_seed"] for n in settings.baselines] == [1000, 2000, 0, None]
+    folder = tmp_path / "seed_0"
+    assert load_checkpoint(folder / "M0_t2" / "checkpoints" / "stage_0.pt").train.seed == 2000
+    assert load_checkpoint(folder / "blind" / "checkpoints" / "stage_0.pt").train.network.blind
+    # the modal baseline is M0's most frequent greedy vector, chosen on every placement
+    chosen = np.array([b for v in m0.values() for b in v["bins"]])
+    modal = [int(np.bincount(chosen[:, i]).argmax()) for i in range(6)]
+    assert all(b == modal for v in baselines["modal"]["sets"].values() for b in v["bins"])
+    assert all(len(v["yaw"]) == len(v["box"]) == len(v["index"]) for v in m0.values())

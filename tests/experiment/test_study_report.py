@@ -115,3 +115,40 @@ def test_replicates_of_another_study_are_not_merged(study_dir, tmp_path, capsys)
     assert main(["report", str(moved), "--compact", str(compact)]) != 0
     assert "evaluated on other placements" in capsys.readouterr().err
     assert json.loads((compact / "study.json").read_text())["seeds"] == [0]  # nothing changed
+
+
+def test_the_report_shows_the_baselines_the_training_seeds_and_image_dependence(tmp_path):
+    import dataclasses
+
+    profile = load_profile("tiny")
+    profile = dataclasses.replace(profile, study=dataclasses.replace(profile.study, training_seeds=2,
+                                                                     blind_baselines=True))
+    (tmp_path / "study.json").write_text(json.dumps({"command": "cassl study", "profile": "tiny",
+                                                     "methods": ["random_exploration"], "seeds": [0],
+                                                     "commit": "test"}))
+    Study(profile, ("random_exploration",), (0,), tmp_path, SyntheticExecutor(), {}, lambda *a: None,
+          lambda: SPLITS).run()
+    with contextlib.redirect_stdout(io.StringIO()):
+        write_report(tmp_path)
+    summary = json.loads((tmp_path / "report" / "study_summary.json").read_text())
+    text = (tmp_path / "report" / "report.md").read_text()
+    r = json.loads((tmp_path / "seed_0" / "results.json").read_text())
+    novel = summary["novel_sets"]
+
+    def novel_outcomes(model):
+        return np.concatenate([np.array(model["sets"][k]["success"]) for k in novel])
+
+    m0, t1, blind = novel_outcomes(r["M0"]), novel_outcomes(r["baselines"]["M0_t1"]), novel_outcomes(
+        r["baselines"]["blind"])
+    b = summary["replicates"][0]["baselines"]
+    assert b["models"]["blind"]["vs_M0"]["difference"] == pytest.approx((blind - m0).mean())
+    assert b["training_seeds"]["models"] == ["M0", "M0_t1"]
+    assert b["training_seeds"]["range"] == pytest.approx(abs(m0.mean() - t1.mean()), abs=1e-4)
+    assert b["training_seeds"]["disagreement"] == [pytest.approx((m0 != t1).mean(), abs=1e-4)]
+    dependence = summary["replicates"][0]["image_dependence"]
+    assert set(dependence) == {"M0", "M0_t1", "blind", "modal", "random_exploration"}
+    assert all(u["bins_used"] == 1 and u["modal_fraction"] == 1.0 for u in dependence["modal"]["bin_usage"].values())
+    assert set(summary["aggregate_baselines"]) == {"M0_t1", "blind", "modal"}
+    for heading in ("## Baselines against M0, all replicates", "### Baselines and training seeds, seed 0",
+                    "### Image dependence, seed 0", "M0_t1: M0 retrained with training seed 1000"):
+        assert heading in text

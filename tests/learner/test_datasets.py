@@ -1,3 +1,4 @@
+import math
 import re
 from pathlib import Path
 from types import SimpleNamespace
@@ -16,13 +17,15 @@ MSG = Path(__file__).resolve().parents[2] / "cassl_msgs" / "msg" / "GraspTrial.m
 CROP = np.random.default_rng(0).integers(0, 255, (40, 50, 3), dtype=np.uint8)
 
 
-def trial(store, session="s1", trial_id=0, success=True, outcome=0, design_row=-1, bins=(-1,) * 6, crop=CROP):
+def trial(store, session="s1", trial_id=0, success=True, outcome=0, design_row=-1, bins=(-1,) * 6, crop=CROP,
+          yaw=0.0, probabilities=()):
     """A GraspTrial built with the typestore's classes, as a decoded bag message is."""
     t = store.types
     stamp = t["builtin_interfaces/msg/Time"](sec=1, nanosec=0)
     header = t["std_msgs/msg/Header"](stamp=stamp, frame_id="base_link")
     point = t["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0)
-    pose = t["geometry_msgs/msg/Pose"](position=point, orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+    quaternion = t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+    pose = t["geometry_msgs/msg/Pose"](position=point, orientation=quaternion)
     roi = t["sensor_msgs/msg/RegionOfInterest"]
     image = t["sensor_msgs/msg/Image"](header=header, height=crop.shape[0], width=crop.shape[1], encoding="rgb8",
                                        is_bigendian=0, step=crop.shape[1] * 3, data=crop.ravel().copy())
@@ -35,6 +38,7 @@ def trial(store, session="s1", trial_id=0, success=True, outcome=0, design_row=-
         seed=7, object_id=f"obj{trial_id % 3}", object_pose=pose, detection=detection, object_crop=image,
         crop_roi=roi(x_offset=100, y_offset=200, height=40, width=50, do_rectify=False), patch_x=125, patch_y=220,
         controls=controls, sampling_rules=np.zeros(6, dtype=np.uint8), grasp_pose=pose, model_id="",
+        probabilities=np.asarray(probabilities, dtype=np.float32),
         success=success, outcome=outcome, failure_detail="", perception_time=0.0, policy_time=0.0,
         planning_time=0.0, execution_time=0.0, total_time=0.0, robot="",
     )
@@ -55,6 +59,10 @@ def test_record_from_message():
     assert r.crop_roi == (100, 200, 50, 40) and r.bbox == (110, 210, 30, 20) and r.patch == (125, 220)
     np.testing.assert_array_equal(r.bins, [11, 5, 5, 2, 1, 6])  # BIN_NONE filled from the values
     np.testing.assert_array_equal(record_from_message(trial(store, bins=(1, 2, 3, 4, 0, 5))).bins, [1, 2, 3, 4, 0, 5])
+    audited = record_from_message(trial(store, yaw=-2.5, probabilities=np.linspace(0, 1, 68)))
+    assert audited.object_yaw == pytest.approx(-2.5) and r.object_yaw == 0.0
+    np.testing.assert_allclose(audited.probabilities, np.linspace(0, 1, 68), rtol=1e-6)
+    assert len(r.probabilities) == 0
 
 
 def test_bgr_and_bad_crops():

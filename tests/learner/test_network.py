@@ -49,3 +49,22 @@ def test_pretrained_trunk_holds_the_imagenet_weights_and_scratch_does_not():
     for key in ("_conv_stem.weight", "_bn0.running_mean", "_blocks.15._project_conv.weight"):
         assert torch.equal(trunk[key], weights[key]), key  # every pretrained tensor is the file's
     assert not torch.equal(b.trunk[0].net._conv_stem.weight, weights["_conv_stem.weight"])
+
+
+def test_a_frozen_trunk_keeps_its_imagenet_weights_and_statistics_while_the_heads_learn():
+    from cassl_learner.training import TrainConfig, train_stage
+    from learner_synthetic import make, objects
+
+    config = NetworkConfig(trunk="efficientnet_lite0", input_size=32, frozen=True)
+    data, _ = make(64, objects("o", 4), seed=0)
+    model = PolicyNet(config)
+    before = {k: v.clone() for k, v in model.trunk[0].state_dict().items()}
+    heads = [p.clone() for p in model.heads.parameters()]
+    model, _ = train_stage(data, TrainConfig(config, epochs=1, lr=1e-3, val_fraction=0.0), model=model)
+    after = model.trunk[0].state_dict()
+    assert all(torch.equal(before[k], after[k]) for k in before)  # weights and batch-norm running stats
+    assert any(not torch.equal(a, b) for a, b in zip(heads, model.heads.parameters()))
+    assert not model.trunk[0].training and model.heads.training
+    with pytest.raises(ValueError, match="only a pretrained trunk"):
+        NetworkConfig(trunk="compact", frozen=True)
+    assert "frozen" not in NetworkConfig().to_dict() and NetworkConfig.from_dict(config.to_dict()) == config

@@ -8,7 +8,7 @@ import pytest
 from cassl_learner.controls import CONTROLS
 from cassl_learner.design import Design, sobol_design
 from cassl_learner.sensitivity import Indices, SensitivityError, analyze, compare, surrogate_indices
-from cassl_learner.surrogates import fit_surrogate
+from cassl_learner.surrogates import fit_pairwise_surrogate, fit_surrogate
 
 N = 1024
 
@@ -117,3 +117,31 @@ def test_surrogate_recovers_the_driving_controls():
     assert [r["control"] for r in rows] == ["theta", "alpha", "beta", "height", "mode", "force"]
     assert rows[3]["ST_trials"] == trials.st[3] and rows[3]["ST_surrogate"] == surrogate.st[3]
     assert "S1_overlap" in rows[0]
+
+
+def interacting_probability(values):
+    """Synthetic grasp with a pure interaction: tilting both ways together helps, one way alone hurts (alpha x
+    beta, no main effect of either), plus a main effect of height."""
+    u_alpha, u_beta = values[:, 1] / np.radians(10), values[:, 2] / np.radians(30)
+    return np.clip(0.3 + 0.35 * u_alpha * u_beta + 0.2 * (values[:, 3] - 0.5), 0.01, 0.99)
+
+
+def test_the_pairwise_surrogate_sees_an_interaction_that_the_additive_one_cannot():
+    design = sobol_design(140, seed=5)
+    y = (np.random.default_rng(2).random(len(design)) < interacting_probability(design.values)).astype(float)
+    truth = surrogate_indices(interacting_probability, n=2048, seed=1)
+    pairwise = surrogate_indices(fit_pairwise_surrogate(design.values, y), n=2048, seed=1)
+    additive = surrogate_indices(fit_surrogate(design.values, y), n=2048, seed=1)
+    assert truth.s2[1, 2] > 0.5
+    assert pairwise.s2[1, 2] > 0.3 and abs(additive.s2[1, 2]) < 0.05
+    others = [pairwise.s2[i, j] for i in range(6) for j in range(i + 1, 6) if (i, j) != (1, 2)]
+    assert max(abs(v) for v in others) < 0.05  # no interaction the data do not have
+
+
+def test_the_pairwise_surrogate_stays_additive_on_additive_data():
+    design = sobol_design(140, seed=3)
+    y = (np.random.default_rng(0).random(len(design)) < success_probability(design.values)).astype(float)
+    fitted = fit_pairwise_surrogate(design.values, y)
+    indices = surrogate_indices(fitted, n=2048, seed=1)
+    assert set(np.argsort(indices.st)[-2:]) == {0, 3}
+    assert max(abs(indices.s2[i, j]) for i in range(6) for j in range(i + 1, 6) if (i, j) != (0, 3)) < 0.05

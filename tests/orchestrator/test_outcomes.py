@@ -40,6 +40,7 @@ from cassl_planner.grasp import grasp_poses  # noqa: E402
 
 TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)
 VALUES = np.array([0.0, 0.0, 0.0, 0.5, 1.0, 40.0])  # theta alpha beta height mode force
+PROBABILITIES = [0.25 + 0.5 * (i % 2) for i in range(68)]  # one p per bin of the six controls
 OBJECT_Z = 0.75
 
 
@@ -118,7 +119,8 @@ class FakeGraph:
         return SceneCommand.Response(success=True, stamp=time_msg(self.clock), poses=[_pose(OBJECT_Z + self.rise)])
 
     def policy(self, request):
-        r = GetGraspPolicy.Response(success=True, patch_x=320, patch_y=235, sampling_rules=[2] * 6, model_id="m")
+        r = GetGraspPolicy.Response(success=True, patch_x=320, patch_y=235, sampling_rules=[2] * 6, model_id="m",
+                                    probabilities=PROBABILITIES)
         c = r.controls
         c.theta, c.alpha, c.beta, c.height, c.mode, c.force = (float(v) for v in VALUES)
         c.mode = int(VALUES[4])
@@ -203,6 +205,7 @@ def run(graph, sampling=Sampling("greedy")) -> GraspTrial:
 def test_a_trial_that_goes_well_is_a_success(graph):
     msg = run(graph)
     assert (msg.success, msg.outcome) == (True, GraspTrial.OUTCOME_SUCCESS), msg.failure_detail
+    assert np.allclose(msg.probabilities, PROBABILITIES) and msg.model_id == "m"  # the answer's p_ij, for audits
     assert graph[1].calls[:4] == ["placement", "learn_background", "placement", "get_grasp"]
     assert graph[1].calls[-1] == "scene"  # the scene judge asks the sim where the object is
 

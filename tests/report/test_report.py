@@ -159,6 +159,11 @@ def test_report_of_a_full_run(copy_of, capsys):
     assert "| 1 | height | 0.000 | theta, alpha, beta, height, mode, force |" in md
     assert "| model | A | C |" in md and "| M6 | 50.0% (3/6) | 75.0% (6/8) |" in md
     assert "| all | 96 | 0.50 | 0.10 | 0.20 | 1.20 | 2.00 | 30.0 |" in md
+    # every evaluation trial chose theta 0.0 (bin 10), height bin 2, ...: one bin per control, theta never turned
+    assert [(r["model"], r["trials"], r["bin_usage"]["theta"]["modal_bin"], r["bin_usage"]["theta"]["bins_used"])
+            for r in report["image_dependence"]] == [("M0", 4, 10, 1), ("M6", 4, 10, 1)]
+    assert "| model | trials | theta | alpha | beta | height | mode | force | theta ~ yaw |" in md
+    assert "| M6 | 4 | 1/20, 100.0% | 1/10, 100.0% | 1/10, 100.0% | 1/5, 100.0% | 1/3, 100.0% | 1/20, 100.0% | – |" in md
     for name in FIGURES:
         assert f"]({name})" in md
 

@@ -155,9 +155,11 @@ def apply_run_settings(args: argparse.Namespace, settings: RunSettings | None) -
 def run(args: argparse.Namespace) -> int:
     from cassl_learner.curriculum import rank
     from cassl_learner.sensitivity import analyze, compare, surrogate_indices
-    from cassl_learner.surrogates import fit_surrogate
+    from cassl_learner.surrogates import fit
 
-    used = apply_run_settings(args, run_settings(args.bags, args.session))
+    settings = run_settings(args.bags, args.session)
+    used = apply_run_settings(args, settings)
+    kind = settings.profile.surrogate if settings else "additive"  # the run's surrogate, else the additive one
     if used:
         print(used)
     trials = sensitivity_trials(load_trials(args.bags), args.session)
@@ -165,7 +167,8 @@ def run(args: argparse.Namespace) -> int:
     labelled = outcomes[np.isfinite(outcomes)]
     try:
         indices = analyze(design, outcomes, seed=args.seed)
-        surrogate = (surrogate_indices(fit_surrogate(design.values, outcomes), args.surrogate_n, args.seed)
+        surrogate = (surrogate_indices(fit(kind, design.values, outcomes), args.surrogate_n,
+                                       args.seed)
                      if args.source == "surrogate" else None)
     except ValueError as e:  # SensitivityError (no variance, too few complete base samples), or no surrogate fit
         raise ConfigError(str(e)) from None

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     config = TrainConfig(network, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed,
                          device=args.device)
     try:
-        data = build_dataset(records, network.input_size)
+        data = build_dataset(records, network.input_size, patch_px=network.patch_px)
         print(f"training stage {stage} on {len(data)} labelled trials of {len(set(data.objects))} objects "
               f"(success rate {data.success.mean():.1%}, {int((data.stages == data.stages.max()).sum())} of the "
               f"newest stage {data.stages.max()}): {network.trunk} {network.input_size} px, {args.epochs} epochs"

@@ -29,9 +29,9 @@ from cassl_learner.curriculum import Curriculum, fixed_order, rank
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import Design, sobol_design
 from cassl_learner.sensitivity import Indices, analyze, surrogate_indices
-from cassl_learner.surrogates import fit_surrogate
+from cassl_learner.surrogates import fit
 
-SURROGATE_N = 512  # base samples of the dense design the surrogate is analysed on
+SURROGATE_N = 512  # base samples of the dense design of each bootstrap refit in the study's ranking stability
 
 
 @dataclass
@@ -75,7 +75,8 @@ class Algorithm1:
 
     def _curriculum(self, batch: list[TrialRecord]) -> Curriculum:
         sources = ("trials", "surrogate") if self.profile.sensitivity_source == "surrogate" else ("trials",)
-        indices = batch_indices(self.design, batch, self.profile.seed, sources)
+        indices = batch_indices(self.design, batch, self.profile.seed, sources, self.profile.surrogate,
+                                self.profile.surrogate_n)
         write_indices(self.run_dir / "indices.json", self.profile.sensitivity_source, self.design, batch, indices)
         used = indices[self.profile.sensitivity_source]
         curriculum = fixed_order(self.profile.order) if self.profile.order else rank(used)
@@ -107,14 +108,14 @@ class Algorithm1:
         return results
 
 
-def batch_indices(design: Design, batch: Sequence[TrialRecord], seed: int,
-                  sources: Sequence[str]) -> dict[str, Indices]:
-    """Sobol indices of the batch's outcomes: from the trials, and/or from a logistic surrogate fitted to them
-    and analysed on a dense design of SURROGATE_N base samples."""
+def batch_indices(design: Design, batch: Sequence[TrialRecord], seed: int, sources: Sequence[str],
+                  surrogate: str, surrogate_n: int) -> dict[str, Indices]:
+    """Sobol indices of the batch's outcomes: from the trials, and/or from a surrogate of that kind
+    (cassl_learner.surrogates) fitted to them and analysed on a dense design of surrogate_n base samples."""
     y = design_outcomes(batch, len(design))
     indices = {"trials": analyze(design, y, seed=seed)} if "trials" in sources else {}
     if "surrogate" in sources:
-        indices["surrogate"] = surrogate_indices(fit_surrogate(design.values, y), SURROGATE_N, seed)
+        indices["surrogate"] = surrogate_indices(fit(surrogate, design.values, y), surrogate_n, seed)
     return indices
 
 

@@ -70,7 +70,7 @@ class Steps:
               order: Sequence[str], start: Path | None) -> None:
         """M_stage at `path` on the records, fine-tuned from the checkpoint `start` (None: from scratch);
         kept if already trained on this data with this config."""
-        data = build_dataset(records, config.network.input_size)
+        data = build_dataset(records, config.network.input_size, patch_px=config.network.patch_px)
         try:
             if load_checkpoint(path, expect=config.network).trained_as(config, data.digest()):
                 return

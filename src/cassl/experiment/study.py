@@ -2,16 +2,21 @@
 
     for each replicate seed s (a new batch, new training seeds; the same evaluation placements):
         collect the quasi-random batch d0, analyse it (trials and surrogate), train M0, evaluate M0
+        the baselines the profile asks for: M0 retrained with other training seeds, a blind M0, M0's modal
+            control vector held constant, each evaluated on M0's placements
         for each method: its steps over the same post-batch trials, its models, their evaluation
         write seed_s/results.json (the compact results the report reads)
 
-Sessions (GraspTrial.session) are `seed_S/batch` and `seed_S/METHOD`; trial ids are unique within each.
+Sessions (GraspTrial.session) are `seed_S/batch`, `seed_S/BASELINE` and `seed_S/METHOD`; trial ids are unique
+within each. Every evaluation keeps each placement's outcome, chosen bins, object yaw and box size, for the
+report's image dependence.
 Evaluation trials come from the study's placement lists (cassl.experiment.placements): every model's final
 checkpoint gets the full lists, a curriculum method's intermediate models (CL1..CL5) their stage prefix.
 Everything is resumable: trials in the bags are not run again, checkpoints trained on the same data and
 settings are reused, so a finished method costs only the reading of its records.
 Folder: STUDY/placements.json, STUDY/seed_S/{indices.json, stability.json, results.json},
-STUDY/seed_S/batch/checkpoints/stage_0.pt, STUDY/seed_S/METHOD/{curriculum.json, checkpoints/stage_K.pt}.
+STUDY/seed_S/batch/checkpoints/stage_0.pt, STUDY/seed_S/BASELINE/checkpoints/stage_0.pt,
+STUDY/seed_S/METHOD/{curriculum.json, checkpoints/stage_K.pt}.
 """
 
 from __future__ import annotations
@@ -25,14 +30,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
+
 from cassl.experiment.algorithm import SURROGATE_N, batch_indices, write_curriculum, write_indices, write_json
-from cassl.experiment.methods import CURRICULUM_METHODS, method_curriculum, method_steps
+from cassl.experiment.methods import CURRICULUM_METHODS, METHODS, method_curriculum, method_steps
 from cassl.experiment.placements import Placement, evaluation_placements, evaluation_trials, stage_placements
 from cassl.experiment.plan import CURRICULUM, SENSITIVITY, PlannedTrial, experiment_plan
 from cassl.experiment.profile import Profile
 from cassl.experiment.steps import Sampling, Steps, TrialExecutor
+from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import sobol_design
+from cassl_learner.training import TrainConfig
 from cassl_learner.stability import ranking_stability
 
 BATCH = "batch"
@@ -78,6 +87,8 @@ class ReplicatePlan:
         """How many trials the unit (batch or a method) runs."""
         if unit == BATCH:
             return len(self.batch) + len(self.full)
+        if unit not in METHODS:  # a baseline: an evaluation only
+            return len(self.full)
         return len(self.budget) + len(self.full) + (5 * len(self.stage_subset) if unit in CURRICULUM_METHODS else 0)
 
 
@@ -107,13 +118,18 @@ class Study:
         self.lists = evaluation_placements(self.profile.study, self.splits)
         self.plans = {s: replicate_plan(replicate_profile(self.profile, s), self.lists, self.splits)
                       for s in self.seeds}
-        ours = {session_name(s, u) for s in self.seeds for u in (BATCH, *self.methods)}
+        ours = {session_name(s, u) for s in self.seeds for u in self.units}
         self.done = defaultdict(dict, {k: v for k, v in self.done.items() if k in ours})
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """What each replicate runs, in order: the batch (with M0), the baselines, the methods."""
+        return (BATCH, *self.profile.study.baselines, *self.methods)
 
     @property
     def planned(self) -> int:
         """Every trial of the study."""
-        return sum(p.trials(u) for p in self.plans.values() for u in (BATCH, *self.methods))
+        return sum(p.trials(u) for p in self.plans.values() for u in self.units)
 
     def run(self) -> None:
         write_json(self.study_dir / "placements.json",
@@ -154,7 +170,8 @@ class Replicate:
         design = self.design
         batch = steps.collect("quasi-random batch", self.plan.batch,
                               lambda t: Sampling("quasi_random", values=design.values[t.design_row]))
-        indices = batch_indices(design, batch, self.seed, ("trials", "surrogate"))
+        indices = batch_indices(design, batch, self.seed, ("trials", "surrogate"), self.profile.surrogate,
+                                self.profile.surrogate_n)
         written = write_indices(self.folder / "indices.json", self.profile.sensitivity_source, design, batch, indices)
         stability = self._stability(batch)
         m0 = self.folder / BATCH / "checkpoints" / "stage_0.pt"
@@ -167,6 +184,13 @@ class Replicate:
                    "batch": _tally(batch), "M0": self._evaluate(steps, m0, 0, self.plan.final_evaluation(0)),
                    "methods": {}}
         self._timed(BATCH, started, before)
+        if self.profile.study.baselines:
+            results["baselines"] = {}
+        for unit in self.profile.study.baselines:
+            started, before = time.monotonic(), len(self.study.done[session_name(self.seed, unit)])
+            results["baselines"][unit] = self._baseline(unit, batch, results["M0"])
+            results["timing"] = self._timed(unit, started, before)
+            write_json(self.folder / "results.json", results)
         for method in self.study.methods:
             started, before = time.monotonic(), len(self.study.done[session_name(self.seed, method)])
             results["methods"][method] = self._method(method, batch, indices, m0)
@@ -179,10 +203,34 @@ class Replicate:
             return json.loads(path.read_text())
         y = design_outcomes(batch, len(self.design))
         n = self.profile.study.stability_resamples
-        stability = {source: ranking_stability(self.design, y, source, n, self.seed, SURROGATE_N)
+        stability = {source: ranking_stability(self.design, y, source, n, self.seed, SURROGATE_N,
+                                               self.profile.surrogate)
                      for source in ("trials", "surrogate")}
         write_json(path, stability)
         return stability
+
+    def _baseline(self, unit: str, batch: list[TrialRecord], m0: dict) -> dict:
+        """Train (or make) and evaluate one baseline on M0's placements."""
+        steps = self._steps(unit)
+        path = self.folder / unit / "checkpoints" / "stage_0.pt"
+        config = self._baseline_config(unit)
+        if config is None:  # modal: M0's most frequent greedy vector
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_constant_policy(path, self.profile.train,
+                                 modal_bins(np.array([b for s in m0["sets"].values() for b in s["bins"]])))
+        else:
+            steps.train(path, 0, batch, config, (), None)
+        return {**self._evaluate(steps, path, 0, self.plan.final_evaluation(0)),
+                "training_seed": None if config is None else config.seed}
+
+    def _baseline_config(self, unit: str) -> TrainConfig | None:
+        """A trained baseline's settings (M0's, blind or with another training seed); None for the modal one."""
+        train = self.profile.train
+        if unit == "modal":
+            return None
+        if unit == "blind":
+            return dataclasses.replace(train, network=dataclasses.replace(train.network, blind=True))
+        return dataclasses.replace(train, seed=self.seed + 1000 * int(unit.removeprefix("M0_t")))
 
     def _method(self, method: str, batch: list[TrialRecord], indices: dict, m0: Path) -> dict:
         steps = self._steps(method)
@@ -220,10 +268,15 @@ class Replicate:
         records = steps.collect(f"evaluation of M{stage}", trials, lambda t: Sampling("greedy"))
         by_set: dict[str, dict[str, list]] = {}
         for placement, record in zip(placements, records):
-            entry = by_set.setdefault(placement.eval_set, {"index": [], "success": [], "outcome": []})
+            entry = by_set.setdefault(placement.eval_set, {"index": [], "success": [], "outcome": [], "object": [],
+                                                           "bins": [], "yaw": [], "box": []})
             entry["index"].append(placement.index)
             entry["success"].append(int(record.success))
             entry["outcome"].append(int(record.outcome))
+            entry["object"].append(record.object_id)
+            entry["bins"].append([int(b) for b in record.bins])
+            entry["yaw"].append(round(float(record.object_yaw), 4))
+            entry["box"].append([int(record.bbox[2]), int(record.bbox[3])])
         return {"stage": stage, "checkpoint": str(checkpoint.relative_to(self.study.study_dir)), "sets": by_set}
 
 

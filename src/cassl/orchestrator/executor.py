@@ -392,6 +392,7 @@ class GraphExecutor:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"policy: {response.message}")
         msg.controls, msg.sampling_rules = response.controls, list(response.sampling_rules)
         msg.patch_x, msg.patch_y, msg.model_id = response.patch_x, response.patch_y, response.model_id
+        msg.probabilities = list(response.probabilities)
 
     def _intrinsics(self) -> Intrinsics:
         info = self.sensors.info

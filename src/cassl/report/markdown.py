@@ -105,7 +105,28 @@ def evaluation_section(s: dict, figures: Sequence[str]) -> str:
     cell = {(r["model"], r["set"]): f"{percent(r['success_rate'])} ({r['successes']}/{r['trials']})" for r in rows}
     parts.append("Success rate (successes/trials) of each model on each evaluation set.")
     parts.append(table(["model", *sets], [[m, *(cell.get((m, x), "–") for x in sets)] for m in models]))
-    return "\n\n".join(parts + image("evaluation.png", figures, "evaluation"))
+    return "\n\n".join(parts + image("evaluation.png", figures, "evaluation") + [image_dependence_section(s)])
+
+
+def image_dependence_section(s: dict) -> str:
+    rows = s.get("image_dependence") or []
+    if not rows:
+        return "### Image dependence\n\nNo evaluation trials yet."
+    controls = list(rows[0]["bin_usage"])
+
+    def theta(r: dict) -> str:
+        t = r["theta"]
+        return "–" if t["mean_correlation"] is None else f"{t['mean_correlation']:.2f} ({t['elongated']})"
+
+    body = [[r["model"], r["trials"], *(f"{u['bins_used']}/{u['bins']}, {percent(u['modal_fraction'])}"
+                                         for u in r["bin_usage"].values()), theta(r)] for r in rows]
+    return "\n\n".join([
+        "### Image dependence",
+        "Per control: bins the model's greedy choices used over its evaluation trials (of the bins there are) and "
+        "the share of the most frequent one; a policy that ignores the image uses one. Theta ~ yaw: the mean axial "
+        "correlation of the hand's closing direction with the object's yaw over the elongated objects "
+        "(their number), 1 when the hand turns with the object.",
+        table(["model", "trials", *controls, "theta ~ yaw"], body)])
 
 
 def timing_section(s: dict) -> str:

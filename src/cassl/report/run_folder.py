@@ -42,6 +42,10 @@ class Trial:
     recorded: float
     times: dict[str, float]
     robot: str = ""  # the namespace of the robot that ran it
+    object_id: str = ""
+    object_yaw: float = 0.0  # placed yaw in base_link [rad]
+    bins: tuple[int, ...] = ()  # the chosen controls' bins, Table I order
+    box_size: tuple[int, int] = (0, 0)  # the detection box's width and height [px]
 
 
 @dataclass
@@ -105,7 +109,9 @@ def read_trials(bags: list[Path]) -> list[Trial]:
     for r in records:
         dimension, recorded, times, robot = details[r.key]
         trials.append(Trial(session=r.session, trial_id=r.trial_id, phase=r.phase, stage=r.stage, dimension=dimension,
-                            outcome=r.outcome, success=r.success, recorded=recorded, times=times, robot=robot))
+                            outcome=r.outcome, success=r.success, recorded=recorded, times=times, robot=robot,
+                            object_id=r.object_id, object_yaw=r.object_yaw, bins=tuple(int(b) for b in r.bins),
+                            box_size=(r.bbox[2], r.bbox[3])))
     return trials
 
 

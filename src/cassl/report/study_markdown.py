@@ -50,6 +50,7 @@ def render_study(s: dict, figures: Sequence[str], montages: Sequence[str]) -> st
         "interval over placements and an exact McNemar p-value. Every number is computed from the replicates' "
         "results.json.",
         aggregate_section(s),
+        *([baselines_aggregate_section(s)] if s.get("aggregate_baselines") else []),
     ]
     for r in s["replicates"]:
         parts += replicate_sections(s, r, figures)
@@ -95,6 +96,10 @@ def replicate_sections(s: dict, r: dict, figures: Sequence[str]) -> list[str]:
              pct(m["novel"]), diff(m["vs_cassl"]["novel"]) if "vs_cassl" in m else "-"]
             for name, m in r["models"].items()]
     out.append(f"### Methods (Table III analogue), seed {seed}\n\n" + table(head, rows))
+    if "baselines" in r:
+        out.append(baselines_section(s, r))
+    if r.get("image_dependence"):
+        out.append(dependence_section(r))
     if r["stages"]:
         sets = [k for k in next(iter(r["stages"].values()))[0] if k != "stage"]
         head = ["method", *[f"CL{k}" for k in range(7)]]
@@ -112,6 +117,55 @@ def replicate_sections(s: dict, r: dict, figures: Sequence[str]) -> list[str]:
         out.append(f"### Timing, seed {seed}\n\n" + table(["unit", "minutes", "trials run", "trials/min"], rows) +
                    "\n\nWall time of the processes that ran each unit (trainings included; resumes add up).")
     return out
+
+
+BASELINE_WORDS = {"blind": "blind M0: the same network and data, every input one constant image",
+                  "modal": "M0's most frequent greedy control vector, held constant"}
+
+
+def baseline_label(name: str, training_seed: int | None = None) -> str:
+    if name.startswith("M0_t"):
+        return f"{name}: M0 retrained" + (f" with training seed {training_seed}" if training_seed is not None else "")
+    return f"{name} ({BASELINE_WORDS.get(name, name)})"
+
+
+def baselines_aggregate_section(s: dict) -> str:
+    novel = "+".join(s["novel_sets"])
+    rows = [[baseline_label(n), mean(a["novel_mean"]), diff(a["vs_M0"]), mean(a["vs_M0_seeds"])]
+            for n, a in s["aggregate_baselines"].items()]
+    return ("## Baselines against M0, all replicates\n\n" + table(
+        ["model", f"novel ({novel}) mean", "vs M0, placements resampled", "vs M0, across seeds (t)"], rows) +
+            "\n\nA learned model is worth its image only by what it scores above the blind baselines on the same "
+            "placements; M0 retrained with another training seed shows how far training alone moves a model.")
+
+
+def baselines_section(s: dict, r: dict) -> str:
+    b = r["baselines"]
+    rows = [[baseline_label(n, m["training_seed"]), pct(m["novel"]), diff(m["vs_M0"])] for n, m in b["models"].items()]
+    t = b["training_seeds"]
+    line = ""
+    if len(t["models"]) > 1:
+        line = (f"\n\nTraining seeds ({', '.join(t['models'])}): novel rates "
+                f"{', '.join(f'{100 * x:.1f}%' for x in t['rates'])}, range {100 * t['range']:.1f} points, mean "
+                f"{mean(t['mean'])}; each retrained M0 disagrees with M0 on "
+                f"{', '.join(f'{100 * x:.0f}%' for x in t['disagreement'])} of the placements.")
+    return (f"### Baselines and training seeds, seed {r['seed']}\n\n" +
+            table(["model", f"novel ({'+'.join(s['novel_sets'])})", "vs M0 (same placements)"], rows) + line)
+
+
+def dependence_section(r: dict) -> str:
+    rows = []
+    for name, d in r["image_dependence"].items():
+        t = d["theta"]
+        rows.append([name, d["trials"], *(f"{u['bins_used']}/{u['bins']}, {100 * u['modal_fraction']:.0f}%"
+                                          for u in d["bin_usage"].values()),
+                     "-" if t["mean_correlation"] is None else f"{t['mean_correlation']:.2f} ({t['elongated']})"])
+    return (f"### Image dependence, seed {r['seed']}\n\n" +
+            table(["model", "placements", *NAMES, "theta ~ yaw (elongated objects)"], rows) +
+            "\n\nPer control: the bins the greedy choices used over the placements (of the bins there are) and the "
+            "share of the most frequent one (a policy blind to the image uses one). Theta ~ yaw: the mean axial "
+            "correlation of the hand's closing direction with the object's yaw on the elongated objects "
+            "(cassl.report.image_dependence).")
 
 
 def stability_section(r: dict) -> str:

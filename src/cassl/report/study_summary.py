@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from cassl.errors import ConfigError
+from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import read_json
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
 from cassl_learner.controls import NAMES
@@ -61,6 +62,7 @@ def build_study_summary(study: dict, replicates: list[dict]) -> dict:
         "methods": methods,
         "replicates": [replicate_summary(r, methods, sets, novel) for r in replicates],
         "aggregate": aggregate(replicates, methods, sets, novel),
+        "aggregate_baselines": aggregate_baselines(replicates, novel),
         "paper_cells": paper_cells(replicates, methods, novel),
     }
 
@@ -89,7 +91,40 @@ def replicate_summary(r: dict, methods: list[str], sets: list[str], novel: list[
         "models": rows, "stages": stage_rows(r, methods),
         "learning": {m: learning_points(r["methods"][m]["steps"]) for m in methods},
         "timing": r.get("timing", {}),
+        **({"baselines": baseline_rows(r, novel)} if "baselines" in r else {}),
+        **({"image_dependence": dependence_rows(r, methods)} if _has_choices(r["M0"]) else {}),
     }
+
+
+def baseline_rows(r: dict, novel: list[str]) -> dict:
+    """Each baseline's novel-object rate and its paired difference from M0; the spread of M0's training seeds."""
+    m0 = outcomes(r["M0"], novel)
+    rows = {name: {"novel": _rate(outcomes(b, novel)), "vs_M0": paired_difference(outcomes(b, novel), m0),
+                   "training_seed": b.get("training_seed")} for name, b in r["baselines"].items()}
+    seeds = {"M0": m0, **{n: outcomes(b, novel) for n, b in r["baselines"].items() if n.startswith("M0_t")}}
+    rates = [float(v.mean()) for v in seeds.values()]
+    spread = {"models": list(seeds), "rates": [round(x, 4) for x in rates], "mean": mean_interval(rates),
+              "range": round(max(rates) - min(rates), 4),
+              "disagreement": [round(float((v != m0).mean()), 4) for n, v in seeds.items() if n != "M0"]}
+    return {"models": rows, "training_seeds": spread}
+
+
+def _has_choices(model: dict) -> bool:
+    return all("bins" in v for v in model["sets"].values())  # results written before the choices were kept: no
+
+
+def dependence_rows(r: dict, methods: list[str]) -> dict:
+    """Image dependence (cassl.report.image_dependence) of M0, the baselines and each method's final model, over
+    all their evaluation placements."""
+    models = {"M0": r["M0"], **r.get("baselines", {}),
+              **{m: r["methods"][m]["models"][r["methods"][m]["final"]] for m in methods}}
+    out = {}
+    for name, model in models.items():
+        if _has_choices(model):
+            choices = [Choice(obj, yaw, tuple(b), tuple(box)) for v in model["sets"].values()
+                       for obj, yaw, b, box in zip(v["object"], v["yaw"], v["bins"], v["box"])]
+            out[name] = image_dependence(choices)
+    return out
 
 
 def _rate(success) -> dict:
@@ -181,4 +216,19 @@ def paper_cells(replicates: list[dict], methods: list[str], novel: list[str], se
                 draws += 1
         out[name] = {"cell": cell, "draws": draws, "same_sign_as_powered": round(same_sign / draws, 3),
                      "significant_at_0.05": round(significant / draws, 3)}
+    return out
+
+
+def aggregate_baselines(replicates: list[dict], novel: list[str]) -> dict | None:
+    """Per baseline over the replicates that all have it: the mean novel rate and the difference from M0
+    (placements resampled jointly, McNemar stratified by replicate; t interval across seeds)."""
+    if not all("baselines" in r for r in replicates):
+        return None
+    names = [n for n in replicates[0]["baselines"] if all(n in r["baselines"] for r in replicates)]
+    out = {}
+    for name in names:
+        mine = np.stack([outcomes(r["baselines"][name], novel) for r in replicates])
+        m0 = np.stack([outcomes(r["M0"], novel) for r in replicates])
+        out[name] = {"novel_mean": mean_interval(list(mine.mean(axis=1))), "vs_M0": paired_difference(mine, m0),
+                     "vs_M0_seeds": mean_interval(list(mine.mean(axis=1) - m0.mean(axis=1)), (-1.0, 1.0))}
     return out

@@ -8,9 +8,10 @@ from functools import lru_cache
 
 from cassl.bag.typestore import cassl_typestore
 from cassl.errors import ConfigError
+from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import TIMES, RunFolder, Trial
 
-PHASE_SENSITIVITY, PHASE_CURRICULUM = 0, 1  # GraspTrial.PHASE_*
+PHASE_SENSITIVITY, PHASE_CURRICULUM, PHASE_EVALUATION = 0, 1, 3  # GraspTrial.PHASE_*
 OUTCOME_SUCCESS = 0  # GraspTrial.OUTCOME_SUCCESS
 
 
@@ -44,6 +45,7 @@ def build_summary(run: RunFolder) -> dict:
         "sensitivity": sensitivity(run.results["indices"]) if "indices" in run.results else None,
         "curriculum": curriculum(run.results["curriculum"]) if "curriculum" in run.results else None,
         "evaluation": evaluation(run.results["evaluation"]) if "evaluation" in run.results else None,
+        "image_dependence": evaluated_choices(trials),
         "timing": timing(trials),
         "missing": run.missing,
         "warnings": run.warnings,
@@ -128,6 +130,15 @@ def evaluation(evaluation_json: dict) -> list[dict]:
                 for model, sets in evaluation_json.items() for name, e in sets.items()]
     except (KeyError, TypeError, ValueError, AttributeError) as e:
         raise ConfigError(f"evaluation.json: unexpected content ({e!r})") from None
+
+
+def evaluated_choices(trials: list[Trial]) -> list[dict]:
+    """Image dependence (cassl.report.image_dependence) of each evaluated model's greedy choices, by model stage."""
+    by_stage: dict[int, list[Choice]] = {}
+    for t in trials:
+        if t.phase == PHASE_EVALUATION:
+            by_stage.setdefault(t.stage, []).append(Choice(t.object_id, t.object_yaw, t.bins, t.box_size))
+    return [{"model": f"M{stage}", **image_dependence(choices)} for stage, choices in sorted(by_stage.items())]
 
 
 def timing(trials: list[Trial]) -> dict:

@@ -1,0 +1,93 @@
+import numpy as np
+import pytest
+import torch
+
+from cassl_learner.baselines import constant_policy, modal_bins
+from cassl_learner.checkpoints import train_digest
+from cassl_learner.controls import BINS
+from cassl_learner.inference import infer
+from cassl_learner.network import NetworkConfig, PolicyNet, grasp_loss
+from cassl_learner.training import TrainConfig, train_stage
+
+from learner_synthetic import make, objects
+
+
+def test_a_constant_policy_chooses_its_bins_for_every_image_at_a_random_patch():
+    bins = [3, 9, 0, 4, 2, 17]
+    model = constant_policy(NetworkConfig("compact", 32), bins)
+    rng = np.random.default_rng(0)
+    for seed in range(3):
+        image = rng.integers(0, 255, (120, 160, 3), dtype=np.uint8)
+        result = infer(model, image, (40, 30, 50, 40), np.random.default_rng(seed), n_patches=20)
+        assert result.greedy().bins.tolist() == bins
+        assert result.best == 0  # every patch ties: the first sampled centre, uniform in the box
+    with pytest.raises(ValueError, match="one bin per control"):
+        constant_policy(NetworkConfig("compact", 32), [0, 0, 0, 5, 0, 0])
+
+
+def test_modal_bins_counts_each_control():
+    chosen = np.array([[1, 2, 3, 4, 0, 5], [1, 2, 3, 0, 1, 6], [2, 2, 3, 0, 1, 6]])
+    assert modal_bins(chosen).tolist() == [1, 2, 3, 0, 1, 6]
+    with pytest.raises(ValueError):
+        modal_bins(np.zeros((0, 6)))
+
+
+def test_a_blind_network_gives_one_answer_whatever_it_sees_and_learns_the_average():
+    pool = objects("o", 8)
+    data, _ = make(200, pool, seed=1)
+    config = TrainConfig(NetworkConfig("compact", 32, blind=True), epochs=2, lr=3e-3, val_fraction=0.0)
+    model, _ = train_stage(data, config)
+    model.eval()
+    with torch.no_grad():
+        a = model(torch.from_numpy(data.images[:2]))
+    assert all(torch.allclose(z[0], z[1]) for z in a)
+    # theta is right on half its bins for each colour: blind, every theta bin looks alike (about 0.5 * 0.5 + ...)
+    theta = torch.sigmoid(a[0][0]).numpy()
+    assert theta.max() - theta.min() < 0.25
+
+
+def test_masked_loss_averages_each_control_over_its_unmasked_examples():
+    torch.manual_seed(0)
+    logits = [torch.randn(4, n) for n in BINS]
+    bins = torch.zeros(4, 6, dtype=torch.long)
+    success = torch.tensor([1.0, 0.0, 1.0, 1.0])
+    assert torch.isclose(grasp_loss(logits, bins, success, torch.ones(4, 6)), grasp_loss(logits, bins, success))
+    mask = torch.ones(4, 6)
+    mask[2:, 1] = 0.0
+    full = grasp_loss(logits, bins, success, mask)
+    expected = sum(torch.nn.functional.binary_cross_entropy_with_logits(z[:, 0], success) for i, z in
+                   enumerate(logits) if i != 1)
+    expected = expected + torch.nn.functional.binary_cross_entropy_with_logits(logits[1][:2, 0], success[:2])
+    assert torch.isclose(full, expected)
+
+
+def test_new_options_leave_the_digests_of_older_configs_unchanged():
+    plain = TrainConfig(NetworkConfig("compact", 64), epochs=10, lr=1e-3)
+    assert "rotate_theta" not in plain.to_dict() and "blind" not in plain.to_dict()["network"]
+    assert train_digest(plain) != train_digest(TrainConfig(NetworkConfig("compact", 64), epochs=10, lr=1e-3,
+                                                           rotate_theta=True))
+    blind = TrainConfig(NetworkConfig("compact", 64, blind=True))
+    assert TrainConfig.from_dict(blind.to_dict()) == blind
+    assert PolicyNet(blind.network).config.blind
+
+
+def test_a_fixed_patch_side_keeps_the_objects_apparent_size():
+    from cassl_learner.datasets import build_dataset
+    from cassl_learner.patches import patch_side
+
+    assert patch_side((0, 0, 30, 20), 1.0) == 30 and patch_side((0, 0, 30, 20), 1.0, fixed=96) == 96
+    config = NetworkConfig("compact", 32, patch_px=64)
+    assert NetworkConfig.from_dict(config.to_dict()) == config and "patch_px" not in NetworkConfig().to_dict()
+    with pytest.raises(ValueError, match="patch_px"):
+        NetworkConfig(patch_px=-1)
+
+    class Record:  # a bright 10 px square in a dark crop: its share of a 64 px patch, not of a 10 px one
+        labelled, success, object_id, stage = True, True, "o", 0
+        bins = np.zeros(6, dtype=np.int64)
+        crop = np.zeros((40, 40, 3), dtype=np.uint8)
+        crop[15:25, 15:25] = 255
+        crop_roi, bbox, patch = (100, 100, 40, 40), (115, 115, 10, 10), (120, 120)
+
+    relative = build_dataset([Record()], 32).images[0]
+    fixed = build_dataset([Record()], 32, patch_px=64).images[0]
+    assert (relative > 128).mean() > 0.9 and 0.01 < (fixed > 128).mean() < 0.05
