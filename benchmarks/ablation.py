@@ -33,7 +33,7 @@ import torch
 from cassl.bag.trials import load_trials
 from cassl.experiment.profile import load_profile
 from cassl.report.image_dependence import Choice, image_dependence
-from cassl.report.run_folder import read_run_folder
+from cassl.report.run_folder import closed_bags, read_run_folder
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.checkpoints import load_checkpoint, save_checkpoint
@@ -93,8 +93,7 @@ def evaluate(checkpoint: Path, run_dir: Path, robots: int, run: bool) -> list[Tr
                "--robots", str(robots), "--run-dir", str(run_dir)]
         with open(run_dir.parent / f"{run_dir.name}.log", "a") as log:
             subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, check=True)
-    records = [r for r in load_trials(sorted(p for p in (run_dir / "bags").iterdir() if (p / "metadata.yaml").exists()))
-               if r.phase == PHASE_EVALUATION]
+    records = [r for r in load_trials(closed_bags(run_dir / "bags", [])) if r.phase == PHASE_EVALUATION]
     return sorted(records, key=lambda r: r.trial_id)
 
 

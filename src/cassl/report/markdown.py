@@ -113,13 +113,7 @@ def image_dependence_section(s: dict) -> str:
     if not rows:
         return "### Image dependence\n\nNo evaluation trials yet."
     controls = list(rows[0]["bin_usage"])
-
-    def theta(r: dict) -> str:
-        t = r["theta"]
-        return "–" if t["mean_correlation"] is None else f"{t['mean_correlation']:.2f} ({t['elongated']})"
-
-    body = [[r["model"], r["trials"], *(f"{u['bins_used']}/{u['bins']}, {percent(u['modal_fraction'])}"
-                                         for u in r["bin_usage"].values()), theta(r)] for r in rows]
+    body = [[r["model"], r["trials"], *dependence_cells(r)] for r in rows]
     return "\n\n".join([
         "### Image dependence",
         "Per control: bins the model's greedy choices used over its evaluation trials (of the bins there are) and "
@@ -127,6 +121,14 @@ def image_dependence_section(s: dict) -> str:
         "correlation of the hand's closing direction with the object's yaw over the elongated objects "
         "(their number), 1 when the hand turns with the object.",
         table(["model", "trials", *controls, "theta ~ yaw"], body)])
+
+
+def dependence_cells(d: dict) -> list[str]:
+    """One model's image dependence (cassl.report.image_dependence) as table cells: per control bins used of the
+    bins there are and the modal share, then theta ~ yaw with the number of elongated objects."""
+    t = d["theta"]
+    return [*(f"{u['bins_used']}/{u['bins']}, {percent(u['modal_fraction'])}" for u in d["bin_usage"].values()),
+            "–" if t["mean_correlation"] is None else f"{t['mean_correlation']:.2f} ({t['elongated']})"]
 
 
 def timing_section(s: dict) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from cassl.report.markdown import table
+from cassl.report.markdown import dependence_cells, table
 from cassl.report.study_summary import provenance
 from cassl_learner.controls import NAMES
 
@@ -154,12 +154,7 @@ def baselines_section(s: dict, r: dict) -> str:
 
 
 def dependence_section(r: dict) -> str:
-    rows = []
-    for name, d in r["image_dependence"].items():
-        t = d["theta"]
-        rows.append([name, d["trials"], *(f"{u['bins_used']}/{u['bins']}, {100 * u['modal_fraction']:.0f}%"
-                                          for u in d["bin_usage"].values()),
-                     "-" if t["mean_correlation"] is None else f"{t['mean_correlation']:.2f} ({t['elongated']})"])
+    rows = [[name, d["trials"], *dependence_cells(d)] for name, d in r["image_dependence"].items()]
     return (f"### Image dependence, seed {r['seed']}\n\n" +
             table(["model", "placements", *NAMES, "theta ~ yaw (elongated objects)"], rows) +
             "\n\nPer control: the bins the greedy choices used over the placements (of the bins there are) and the "

@@ -62,7 +62,8 @@ def build_study_summary(study: dict, replicates: list[dict]) -> dict:
         "methods": methods,
         "replicates": [replicate_summary(r, methods, sets, novel) for r in replicates],
         "aggregate": aggregate(replicates, methods, sets, novel),
-        "aggregate_baselines": aggregate_baselines(replicates, novel),
+        **({"aggregate_baselines": aggregate_baselines(replicates, novel)}
+           if all("baselines" in r for r in replicates) else {}),
         "paper_cells": paper_cells(replicates, methods, novel),
     }
 
@@ -99,9 +100,10 @@ def replicate_summary(r: dict, methods: list[str], sets: list[str], novel: list[
 def baseline_rows(r: dict, novel: list[str]) -> dict:
     """Each baseline's novel-object rate and its paired difference from M0; the spread of M0's training seeds."""
     m0 = outcomes(r["M0"], novel)
-    rows = {name: {"novel": _rate(outcomes(b, novel)), "vs_M0": paired_difference(outcomes(b, novel), m0),
-                   "training_seed": b.get("training_seed")} for name, b in r["baselines"].items()}
-    seeds = {"M0": m0, **{n: outcomes(b, novel) for n, b in r["baselines"].items() if n.startswith("M0_t")}}
+    mine = {name: outcomes(b, novel) for name, b in r["baselines"].items()}
+    rows = {name: {"novel": _rate(v), "vs_M0": paired_difference(v, m0), "training_seed": r["baselines"][name].get(
+        "training_seed")} for name, v in mine.items()}
+    seeds = {"M0": m0, **{n: v for n, v in mine.items() if n.startswith("M0_t")}}
     rates = [float(v.mean()) for v in seeds.values()]
     spread = {"models": list(seeds), "rates": [round(x, 4) for x in rates], "mean": mean_interval(rates),
               "range": round(max(rates) - min(rates), 4),
@@ -116,8 +118,8 @@ def _has_choices(model: dict) -> bool:
 def dependence_rows(r: dict, methods: list[str]) -> dict:
     """Image dependence (cassl.report.image_dependence) of M0, the baselines and each method's final model, over
     all their evaluation placements."""
-    models = {"M0": r["M0"], **r.get("baselines", {}),
-              **{m: r["methods"][m]["models"][r["methods"][m]["final"]] for m in methods}}
+    finals = final_models(r)
+    models = {"M0": finals["M0"], **r.get("baselines", {}), **{m: finals[m] for m in methods}}
     out = {}
     for name, model in models.items():
         if _has_choices(model):
@@ -219,11 +221,9 @@ def paper_cells(replicates: list[dict], methods: list[str], novel: list[str], se
     return out
 
 
-def aggregate_baselines(replicates: list[dict], novel: list[str]) -> dict | None:
+def aggregate_baselines(replicates: list[dict], novel: list[str]) -> dict:
     """Per baseline over the replicates that all have it: the mean novel rate and the difference from M0
     (placements resampled jointly, McNemar stratified by replicate; t interval across seeds)."""
-    if not all("baselines" in r for r in replicates):
-        return None
     names = [n for n in replicates[0]["baselines"] if all(n in r["baselines"] for r in replicates)]
     out = {}
     for name in names:
