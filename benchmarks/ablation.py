@@ -3,8 +3,9 @@
     python benchmarks/ablation.py BATCH_BAGS... --work /work/runs/ablation --out docs/results/ablation \\
         [--variants base,blind,modal,rotate] [--seeds 0,1,2] [--robots 2] [--offline | --report]
 
-For every variant and training seed: train M0 on the batch (its stage-0 trials) with the `ablation` profile's
-training settings changed as the variant says, then evaluate it greedily through the node graph on the profile's
+For every variant and training seed: train M0 on the batch (the first 560 of the profile's 1960 quasi-random
+trials, the study profile's batch, unless the variant says otherwise) with the `ablation` profile's training
+settings changed as the variant says, then evaluate it greedily through the node graph on the profile's
 360 novel-object placements (`cassl evaluate --profile ablation`). Each variant is scored against `base` trained
 with the same seed, on the same placements (exact McNemar test; with several seeds, stratified by seed). `modal`
 is no training: base's most frequent greedy control vector of the same seed, held constant. Image dependence
@@ -24,7 +25,7 @@ import platform
 import subprocess
 import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -43,25 +44,55 @@ from cassl_learner.training import TrainConfig, split_by_object, train_stage
 
 PROFILE = "ablation"
 PHASE_EVALUATION = 3
-VARIANTS = {  # name -> (what it changes, TrainConfig fields; None: base's modal vector held constant)
-    "base": ("the study profile's learner: compact CNN, 64 px, lr 1e-3, 10 epochs, 20% of objects held out", {}),
-    "blind": ("the same network and data, every input replaced by one constant image", {"blind": True}),
-    "modal": ("base's most frequent greedy control vector, held constant (no training)", None),
-    "rotate": ("patches turned by random theta bins, theta label shifted with them", {"rotate_theta": True}),
-    "no_holdout": ("no validation hold-out: every object's trials train (as the paper)", {"val_fraction": 0.0}),
-    "paper_lr": ("the paper's lr 1e-4, 20 epochs", {"lr": 1e-4, "epochs": 20}),
-    "input96": ("96 px patches instead of 64", {"input_size": 96}),
-    "fixed_patch": ("patches of a fixed 96 px side, keeping the object's apparent size (not the box's side)",
-                    {"patch_px": 96}),
-    "pretrained": ("EfficientNet-Lite0's ImageNet features, frozen, at 64 px; fc6 and the heads trained",
-                   {"trunk": "efficientnet_lite0", "frozen": True}),
+BATCH_TRIALS = 560  # the study profile's batch, the first 560 rows of the ablation profile's design
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One change to a learner: TrainConfig fields (or batch_trials) over the learner `against`, scored against
+    it; changes None: the modal greedy control vector of `against`, held constant."""
+
+    what: str
+    changes: dict | None
+    against: str = "base"
+
+
+VARIANTS = {
+    "base": Variant("the study profile's learner: compact CNN, 64 px, lr 1e-3, 10 epochs, 20% of objects held out, "
+                    "560 batch trials", {}, ""),
+    "blind": Variant("the same network and data, every input replaced by one constant image", {"blind": True}),
+    "modal": Variant("base's most frequent greedy control vector, held constant (no training)", None),
+    "rotate": Variant("patches turned by random theta bins, theta label shifted with them", {"rotate_theta": True}),
+    "no_holdout": Variant("no validation hold-out: every object's trials train (as the paper)", {"val_fraction": 0.0}),
+    "paper_lr": Variant("the paper's lr 1e-4, 20 epochs", {"lr": 1e-4, "epochs": 20}),
+    "input96": Variant("96 px patches instead of 64", {"input_size": 96}),
+    "fixed_patch": Variant("patches of a fixed 96 px side, keeping the object's apparent size (not the box's side)",
+                           {"patch_px": 96}),
+    "pretrained": Variant("EfficientNet-Lite0's ImageNet features, frozen, at 64 px; fc6 and the heads trained",
+                          {"trunk": "efficientnet_lite0", "frozen": True}),
+    "paper_batch": Variant("the paper's batch: all 1960 quasi-random trials instead of the first 560",
+                           {"batch_trials": 1960}),
+    "paper_batch_blind": Variant("paper_batch with every input replaced by one constant image",
+                                 {"batch_trials": 1960, "blind": True}, "paper_batch"),
+    "paper_batch_modal": Variant("paper_batch's most frequent greedy control vector, held constant", None,
+                                 "paper_batch"),
 }
 NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px")
 
 
 def variant_config(base: TrainConfig, changes: dict, seed: int) -> TrainConfig:
     network = replace(base.network, **{k: v for k, v in changes.items() if k in NETWORK_FIELDS})
-    return replace(base, network=network, seed=seed, **{k: v for k, v in changes.items() if k not in NETWORK_FIELDS})
+    train = {k: v for k, v in changes.items() if k not in (*NETWORK_FIELDS, "batch_trials")}
+    return replace(base, network=network, seed=seed, **train)
+
+
+def variant_batch(batch: list[TrialRecord], changes: dict) -> list[TrialRecord]:
+    """The batch's first trials (by trial id, which is the design row) that the variant trains on."""
+    n = changes.get("batch_trials", BATCH_TRIALS)
+    if len(batch) < n:
+        raise SystemExit(f"the batch holds {len(batch)} quasi-random trials, the variant needs {n}: collect "
+                         f"the ablation profile's batch (`cassl collect --profile {PROFILE}`)")
+    return batch[:n]
 
 
 def train(batch: list[TrialRecord], config: TrainConfig, path: Path) -> dict:
@@ -142,12 +173,14 @@ def main() -> None:
     torch.set_num_threads(2)
 
     profile = load_profile(PROFILE)
-    batch = [r for r in load_trials(args.batch) if r.phase != PHASE_EVALUATION and r.stage == 0]
-    order = ["base", *[n for n in names if n != "base"]]  # modal and the pairing need base first
+    batch = sorted((r for r in load_trials(args.batch) if r.phase != PHASE_EVALUATION and r.stage == 0),
+                   key=lambda r: r.trial_id)
+    order = list(dict.fromkeys(n for name in names for n in (*against_chain(name), name)))
     results: dict[str, dict] = {}
     reference: list[TrialRecord] | None = None
     for name in order:
-        what, changes = VARIANTS[name]
+        variant = VARIANTS[name]
+        changes = variant.changes
         runs = {}
         for seed in seeds:
             folder = args.work / f"{name}-s{seed}"
@@ -155,15 +188,16 @@ def main() -> None:
             if args.report and not (folder / "eval" / "evaluation.json").exists():
                 continue
             if changes is None:
-                base_records = results["base"]["runs"][seed]["records"]
-                if base_records is None:
-                    continue  # offline: base has no evaluation to take its modal vector from
+                learned = results[variant.against]["runs"].get(seed, {}).get("records")
+                if learned is None:
+                    continue  # offline: the learner has no evaluation to take its modal vector from
                 folder.mkdir(parents=True, exist_ok=True)
-                bins = modal_bins(np.array([r.bins for r in base_records]))
-                save_constant_policy(checkpoint, load_checkpoint(args.work / f"base-s{seed}" / "model.pt").train, bins)
+                bins = modal_bins(np.array([r.bins for r in learned]))
+                trained_as = load_checkpoint(args.work / f"{variant.against}-s{seed}" / "model.pt").train
+                save_constant_policy(checkpoint, trained_as, bins)
                 timing = {"constant_bins": bins.tolist()}
             else:
-                timing = train(batch, variant_config(profile.train, changes, seed), checkpoint)
+                timing = train(variant_batch(batch, changes), variant_config(profile.train, changes, seed), checkpoint)
             records = evaluate(checkpoint, folder / "eval", args.robots, run=not args.offline)
             run = {"timing": timing, "records": records}
             if records is not None:
@@ -173,7 +207,7 @@ def main() -> None:
             if reference is not None and args.offline and not args.report:
                 run["offline"] = image_dependence(offline_choices(checkpoint, reference, profile.n_patches))
             runs[seed] = run
-        results[name] = {"what": what, "runs": runs}
+        results[name] = {"what": variant.what, "against": variant.against, "runs": runs}
     summary = summarize(results, seeds)
     args.out.mkdir(parents=True, exist_ok=True)
     summary["machine"] = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
@@ -183,12 +217,24 @@ def main() -> None:
     print(json.dumps(summary, indent=1))
 
 
+def against_chain(name: str) -> list[str]:
+    """The learners a variant is scored against, the first of them base: they run before it."""
+    chain = []
+    while VARIANTS[name].against:
+        name = VARIANTS[name].against
+        chain.insert(0, name)
+    return chain
+
+
 def summarize(results: dict, seeds: list[int]) -> dict:
-    """Per variant: per seed the rate, image dependence and timing; against base the pooled paired difference."""
+    """Per variant: per seed the rate, image dependence and timing; against its reference learner the pooled
+    paired difference."""
     out = {"profile": PROFILE, "seeds": seeds, "variants": {}}
-    base = results["base"]["runs"]
     for name, v in results.items():
         row = {"what": v["what"], "seeds": {}}
+        base = results[v["against"]]["runs"] if v["against"] else {}
+        if v["against"]:
+            row["against"] = v["against"]
         paired_a, paired_b = [], []
         for seed, run in v["runs"].items():
             entry = {"timing": run["timing"]}
@@ -201,9 +247,9 @@ def summarize(results: dict, seeds: list[int]) -> dict:
                              dependence=image_dependence(choices_of(records)), policy_ms=run["policy_ms"],
                              success=success)
                 reference = base.get(seed, {}).get("records")
-                if name != "base" and reference is not None:
+                if reference is not None:
                     if [r.trial_id for r in reference] != [r.trial_id for r in records]:
-                        raise SystemExit(f"{name} seed {seed}: not the placements of base seed {seed}")
+                        raise SystemExit(f"{name} seed {seed}: not the placements of {v['against']} seed {seed}")
                     paired_a.append(success)
                     paired_b.append([int(r.success) for r in reference])
             row["seeds"][str(seed)] = entry
@@ -211,7 +257,7 @@ def summarize(results: dict, seeds: list[int]) -> dict:
         if rates:
             row["mean_rate"] = mean_interval(rates)
         if paired_a:
-            row["vs_base"] = paired_difference(paired_a, paired_b)
+            row["paired"] = paired_difference(paired_a, paired_b)
         out["variants"][name] = row
     return out
 
@@ -224,13 +270,14 @@ def markdown(summary: dict) -> str:
     offline = any("offline_dependence" in e for row in summary["variants"].values() for e in row["seeds"].values())
     lines = ["# Learner ablations (one fixed batch, 360 paired novel-object placements)", "",
              "Generated by `benchmarks/ablation.py` from ablation.json. Success of greedy M0 on the `ablation` "
-             "profile's Sets B+C; each variant against `base` trained with the same seed on the same placements "
+             "profile's Sets B+C; each variant against the learner it changes (base unless named) trained with the "
+             "same seed, on the same placements "
              "(difference with 95% bootstrap interval, discordant pairs, exact McNemar p stratified by seed). "
              "Image dependence on the variant's own evaluation: bins of theta used (of 20) and the share of the "
              "modal theta bin; the mean axial correlation of the closing direction with the object's yaw over "
              "elongated objects (n). Training time and images/s, and the policy's median answer time per trial, "
              "as measured beside the graph's two robots.", "",
-             "| variant | what changes | success per seed [Wilson 95%] | vs base | theta bins / modal | theta ~ yaw (n) "
+             "| variant | what changes | success per seed [Wilson 95%] | against | theta bins / modal | theta ~ yaw (n) "
              + ("| offline theta bins / corr " if offline else "") + "| train s (images/s) | policy ms |",
              "|---|---|---|---|---|---|" + ("---|" if offline else "") + "---|---|"]
     for name, row in summary["variants"].items():
@@ -248,8 +295,8 @@ def markdown(summary: dict) -> str:
                 screened.append(f"{o['bin_usage']['theta']['bins_used']} / {o['theta']['mean_correlation']}")
             if "train_s" in e["timing"]:
                 timing.append(f"{e['timing']['train_s']} ({e['timing']['images_per_s']})")
-        vs = row.get("vs_base")
-        vs_cell = (f"{vs['difference'] * 100:+.1f} [{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
+        vs = row.get("paired")
+        vs_cell = (f"{row['against']}: {vs['difference'] * 100:+.1f} [{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
                    f"{vs['a_only']} vs {vs['b_only']}, p = {vs['mcnemar_p']:.3g}") if vs else ""
         lines.append(f"| {name} | {row['what']} | {'; '.join(cells)} | {vs_cell} | {'; '.join(d[0] for d in dep)} | "
                      f"{'; '.join(d[1] for d in dep)} | " + (f"{'; '.join(screened)} | " if offline else "") +
