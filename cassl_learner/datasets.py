@@ -145,12 +145,15 @@ def load_bags(
 ) -> list[TrialRecord]:
     """Every trial on `topic` in the given bags, deduplicated across overlapping bags.
 
-    typestore defaults to cassl.bag.typestore.cassl_typestore() (Jazzy + cassl_msgs)."""
+    Each bag is read with the message definitions it was recorded with (a run's bags can span a change to
+    GraspTrial: one reader over all of them would read every bag with the first one's). typestore defaults to
+    cassl.bag.typestore.cassl_typestore() (Jazzy + cassl_msgs)."""
     records = []
-    with AnyReader([Path(p) for p in paths], default_typestore=typestore or cassl_typestore()) as reader:
-        connections = [c for c in reader.connections if c.topic == topic]
-        for connection, _, raw in reader.messages(connections=connections):
-            records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
+    for path in paths:
+        with AnyReader([Path(path)], default_typestore=typestore or cassl_typestore()) as reader:
+            connections = [c for c in reader.connections if c.topic == topic]
+            for connection, _, raw in reader.messages(connections=connections):
+                records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
     return deduplicate(records)
 
 

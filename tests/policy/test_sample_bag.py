@@ -28,6 +28,22 @@ def test_the_bag_holds_every_trial_of_the_tiny_run():
     assert sum(r.success for r in records) == 33
 
 
+def test_bags_recorded_before_and_after_a_message_change_read_together(tmp_path):
+    """The sample bag predates GraspTrial.probabilities; a bag of today's GraspTrial beside it (a run resumed
+    after an upgrade) reads too, each with its own definitions, in either order."""
+    from cassl.bag.trials import write_trials
+    from cassl.orchestrator.records import UNCHOSEN, blank_crop, controls_msg
+    from cassl_msgs.msg import GraspTrial
+
+    write_trials(tmp_path / "new", [GraspTrial(session="tiny_run", trial_id=500, object_id="rand_010",
+                                               controls=controls_msg(UNCHOSEN), object_crop=blank_crop(),
+                                               probabilities=[0.25] * 68)])
+    for bags in ([BAG, tmp_path / "new"], [tmp_path / "new", BAG]):
+        records = {r.trial_id: r for r in load_trials(bags)}
+        assert len(records) == 113 and np.allclose(records[500].probabilities, 0.25)
+        assert records[0].probabilities.size == 0
+
+
 def test_records_hold_their_crops_packed_and_give_back_the_bags_pixels():
     """A run keeps every record in memory (its data D): real crops are held in under a fifth of their bytes."""
     records = load_trials([BAG])

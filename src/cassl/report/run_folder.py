@@ -98,13 +98,14 @@ def read_trials(bags: list[Path]) -> list[Trial]:
     if not records:
         raise ConfigError(f"no trial records on {TRIALS_TOPIC} in {', '.join(map(str, bags))}")
     details = {}  # what TrialRecord leaves out: dimension, receive time, timings, robot
-    with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
-        connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-        for connection, log_time, raw in reader.messages(connections=connections):
-            msg = reader.deserialize(raw, connection.msgtype)
-            details[str(msg.session), int(msg.trial_id)] = (
-                str(msg.dimension), log_time * 1e-9, {name: float(getattr(msg, f"{name}_time")) for name in TIMES},
-                str(msg.robot))
+    for bag in bags:  # each with the definitions it was recorded with
+        with AnyReader([bag], default_typestore=cassl_typestore()) as reader:
+            connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
+            for connection, log_time, raw in reader.messages(connections=connections):
+                msg = reader.deserialize(raw, connection.msgtype)
+                details[str(msg.session), int(msg.trial_id)] = (
+                    str(msg.dimension), log_time * 1e-9,
+                    {name: float(getattr(msg, f"{name}_time")) for name in TIMES}, str(msg.robot))
     trials = []
     for r in records:
         dimension, recorded, times, robot = details[r.key]
