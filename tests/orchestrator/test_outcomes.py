@@ -1,8 +1,9 @@
-"""A trial's failures mapped to its outcome: GraphExecutor on a fake call layer (scripted answers of the
-placement, perception, policy, planner, arm and gripper; no other node runs). Each test breaks one answer and
-checks the recorded outcome: the planner's result codes, the arm's collision and tracking errors, a miss,
-a slip at the threshold, no detection, a placement of the wrong object, a node that never answers, an
-exception, the re-plan, the lift's shoulder fallback and both judges."""
+"""The nodes' answers mapped to a trial's outcome: GraphExecutor and its RobotClient on a fake call layer
+(scripted answers of the placement, perception, policy, planner, arm and gripper; no other node runs). Each
+test breaks one answer and checks the recorded outcome: the planner's result codes, the arm's collision and
+tracking errors, a miss, a slip at the threshold, no detection, a placement of the wrong object, a node that
+never answers, an exception, the re-plan, the lift's shoulder fallback, a respawn during a trial and both
+judges. The trial's sequence itself is tested without ROS in test_trial.py."""
 
 from __future__ import annotations
 
@@ -14,12 +15,6 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
-from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
-from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status  # noqa: E402
-from robotiq_3f_interfaces.srv import ChangeGraspingMode  # noqa: E402
-from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
-from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
 from geometry_msgs.msg import Pose  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
@@ -28,15 +23,24 @@ from cassl.experiment.plan import PlannedTrial  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.steps import Sampling  # noqa: E402
 from cassl.image_conversion import to_image_msg  # noqa: E402
-from cassl.orchestrator import executor as executor_module  # noqa: E402
-from cassl.orchestrator.calls import NodeTimeout, Rejected  # noqa: E402
-from cassl.orchestrator.executor import GraphExecutor, Timeouts  # noqa: E402
+from cassl.orchestrator import robot_client as client_module  # noqa: E402
+from cassl.orchestrator import trial as trial_module
+from cassl.orchestrator.executor import GraphExecutor  # noqa: E402
+from cassl.orchestrator.failures import NodeTimeout, Rejected  # noqa: E402
 from cassl.orchestrator.respawns import RespawnLog  # noqa: E402
+from cassl.orchestrator.robot_client import Timeouts  # noqa: E402
 from cassl.robot import description as rd  # noqa: E402
 from cassl.robot.motion import LIFT_HEIGHT  # noqa: E402
 from cassl.ros_time import time_msg  # noqa: E402
+from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
+from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
+from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
+from cassl_planner import cartesian  # noqa: E402
 from cassl_planner.chain import quaternion_matrix  # noqa: E402
 from cassl_planner.grasp import grasp_poses  # noqa: E402
+from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
+from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status  # noqa: E402
+from robotiq_3f_interfaces.srv import ChangeGraspingMode  # noqa: E402
 
 TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)
 VALUES = np.array([0.0, 0.0, 0.0, 0.5, 1.0, 40.0])  # theta alpha beta height mode force
@@ -71,14 +75,14 @@ class FakeGraph:
         rgb = np.zeros((480, 640, 3), np.uint8)
         while not self.stop.wait(0.05):
             self.clock += 0.05
-            self.executor.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
+            self.executor.client.sensors.on_joints(JointState(header=_header(self.clock), name=list(rd.ARM_JOINTS),
                                                        position=[float(v) for v in self.q]), _published_now())
-            self.executor.sensors.on_hand_status(self._hand_status(), _published_now())
+            self.executor.client.sensors.on_hand_status(self._hand_status(), _published_now())
             if round(self.clock * 20) % 4 == 0:  # a frame at 5 Hz, and perception's (empty) detections of it
-                self.executor.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
-                self.executor.sensors.on_depth(to_image_msg(self._depth(), "32FC1", "camera", time_msg(self.clock)),
-                                               _published_now())
-                self.executor.sensors.on_detections(DetectedObjects(header=_header(self.clock)))
+                self.executor.client.sensors.on_rgb(to_image_msg(rgb, "rgb8", "camera", time_msg(self.clock)))
+                depth = to_image_msg(self._depth(), "32FC1", "camera", time_msg(self.clock))
+                self.executor.client.sensors.on_depth(depth, _published_now())
+                self.executor.client.sensors.on_detections(DetectedObjects(header=_header(self.clock)))
 
     def _depth(self) -> np.ndarray:
         """1 m everywhere; after the lift, 1.2 m in the object's box unless the object stayed."""
@@ -101,7 +105,7 @@ class FakeGraph:
 
     # the nodes' answers when all goes well
     def scene(self, request):
-        sensors = self.executor.sensors
+        sensors = self.executor.client.sensors
         if request.command == SceneCommand.Request.RESET:
             self.q, self.lifted, self.closed = np.array(rd.HOME), False, False
             return SceneCommand.Response(success=True, stamp=time_msg(self.clock))
@@ -129,7 +133,7 @@ class FakeGraph:
     def plan(self, request):
         p = request.goal_pose.pose.position
         o = request.goal_pose.pose.orientation
-        solved = self.executor.ik.solve(np.array([p.x, p.y, p.z]), quaternion_matrix((o.x, o.y, o.z, o.w)),
+        solved = self.executor.client.ik.solve(np.array([p.x, p.y, p.z]), quaternion_matrix((o.x, o.y, o.z, o.w)),
                                         np.random.default_rng(0))
         q = solved.q
         assert q is not None, "the scripted grasp must be reachable"
@@ -156,7 +160,8 @@ class FakeGraph:
     def _hand_status(self) -> Status:
         """The hand's status as its driver sends it: closed on something, or at the requested position."""
         on_object = self.closed and self.fingers_stop_on_something
-        code = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING if on_object else ObjectDetectionStatus.AT_REQUESTED_POSITION
+        status_of = ObjectDetectionStatus
+        code = status_of.OBJECT_DETECTED_CLOSING if on_object else status_of.AT_REQUESTED_POSITION
         status = Status()
         for f in "abc":
             getattr(status, f"finger_{f}_object_detection").status = code
@@ -182,13 +187,13 @@ def _pose(z: float) -> Pose:
 
 @pytest.fixture
 def graph(ros_node, monkeypatch):
-    monkeypatch.setattr(executor_module, "grasp_poses_at_pixel",
+    monkeypatch.setattr(trial_module, "grasp_poses_at_pixel",
                         lambda *a: grasp_poses(0.63, 0.0, OBJECT_Z, 0.70, 0.5, 0.0, 0.0, 0.0))
     published = []
     executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5), published.append,
                              replan_budget=5.0)  # config/orchestrator.yaml's
     fake = FakeGraph(executor)
-    executor.calls = fake
+    executor.client.calls = fake
     fake.published = published
     yield executor, fake
     fake.stop.set()
@@ -319,7 +324,7 @@ def test_no_detection_after_the_placement(graph):
     def scene(request):
         response = good(request)
         if request.object_ids:
-            graph[0].sensors.detections.clear()  # perception saw nothing
+            graph[0].client.sensors.detections.clear()  # perception saw nothing
         return response
 
     fake.answer["placement"] = scene
@@ -352,11 +357,11 @@ def test_the_lift_falls_back_to_the_shoulder_when_no_straight_line_exists(graph,
         return good(goal)
 
     fake.answer["arm"] = arm
-    monkeypatch.setattr(executor, "_tcp_line", lambda *a: None)
+    monkeypatch.setattr(cartesian, "tcp_line", lambda *a: None)
     assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS
     lift = lifts[-1]
     start, top = np.array(lift.points[0].positions), np.array(lift.points[-1].positions)
-    assert top[1] - start[1] == pytest.approx(-executor_module.SHOULDER_LIFT)
+    assert top[1] - start[1] == pytest.approx(-cartesian.SHOULDER_LIFT)
     assert np.allclose(np.delete(top, 1), np.delete(start, 1))
 
 
@@ -405,7 +410,7 @@ def test_a_placement_of_another_object_or_a_refused_one_is_an_error(graph):
 def sensed(graph, monkeypatch):
     """The sensed judge, the object's mask taken as its box (cassl.robot.judge.object_mask is tested apart)."""
     executor, fake = graph
-    executor.judge = "sensed"
+    executor.client.judge = "sensed"
 
     def box_mask(depth, bbox, *args):
         x, y, w, h = bbox
@@ -413,7 +418,7 @@ def sensed(graph, monkeypatch):
         mask[y:y + h, x:x + w] = True
         return mask
 
-    monkeypatch.setattr(executor_module, "object_mask", box_mask)
+    monkeypatch.setattr(client_module, "object_mask", box_mask)
     return graph
 
 

@@ -1,5 +1,6 @@
-"""Inspect bags (`cassl bag info BAG...`), or salvage a bag whose recorder was killed or whose storage file is
-damaged into a complete one (`cassl bag recover BAG`)."""
+"""Inspect bags (`cassl bag info BAG...`), compare two runs' trials field by field (`cassl bag diff A B`), or
+salvage a bag whose recorder was killed or whose storage file is damaged into a complete one
+(`cassl bag recover BAG`)."""
 
 from __future__ import annotations
 
@@ -13,12 +14,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="bag_command", required=True, metavar="ACTION")
     info = sub.add_parser("info", help="topics, types and message counts")
     info.add_argument("bags", type=Path, nargs="+")
+    diff = sub.add_parser("diff", help="compare two runs' trials field by field (all but durations, stamp, "
+                          "session and robot); exit 1 when they differ")
+    diff.add_argument("a", type=Path, help="a bag (or a run's bags folder: every bag in it)")
+    diff.add_argument("b", type=Path, help="the other")
     recover = sub.add_parser("recover", help="write the readable messages of a killed or damaged bag to a new bag")
     recover.add_argument("bag", type=Path)
     recover.add_argument("-o", "--output", type=Path, help="new bag (default: BAG-recovered)")
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.bag_command == "diff":
+        from cassl.bag.diff import diff_trials
+
+        lines = diff_trials(_bags(args.a), _bags(args.b))
+        print("\n".join(lines) if lines else "the trials agree field by field")
+        return 1 if lines else 0
     if args.bag_command == "recover":
         from cassl.bag.recover import recover_bag
 
@@ -39,3 +50,10 @@ def run(args: argparse.Namespace) -> int:
     except AnyReaderError as exc:
         raise ConfigError(f"cannot read {', '.join(map(str, args.bags))}: {exc} (try `cassl bag recover`)") from None
     return 0
+
+
+def _bags(path: Path) -> list[Path]:
+    """A bag, or every bag in a folder of bags (a run's bags/)."""
+    if path.is_dir() and not (path / "metadata.yaml").exists():
+        return sorted(p.parent for p in path.glob("*/metadata.yaml"))
+    return [path]

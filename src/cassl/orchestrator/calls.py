@@ -17,6 +17,8 @@ from rclpy.action import ActionClient
 from rclpy.client import Client
 from rclpy.task import Future
 
+from cassl.orchestrator.failures import Interrupted, NodeTimeout, Rejected
+
 
 class SafeActionClient(ActionClient):
     """An ActionClient whose goal, result and cancel requests may be sent from any thread.
@@ -45,18 +47,6 @@ class SafeActionClient(ActionClient):
     async def execute(self, taken_data):
         with self._requests_lock:
             await super().execute(taken_data)
-
-
-class NodeTimeout(Exception):
-    """A node did not answer in time on any try."""
-
-
-class Interrupted(NodeTimeout):
-    """A wait was ended because a node of the graph was respawned meanwhile."""
-
-
-class Rejected(Exception):
-    """An action server rejected a goal on every try."""
 
 
 def wait_future(future: Future, timeout: float, interrupted: Callable[[], bool] | None = None) -> bool:

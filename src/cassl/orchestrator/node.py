@@ -31,11 +31,12 @@ from cassl.experiment.objects import object_splits
 from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
-from cassl.orchestrator.bags import done_by_session, done_trials
-from cassl.orchestrator.executor import JUDGES, GraphExecutor, Timeouts, wait_until_up
 from cassl.launch.launcher import RESPAWNS
+from cassl.orchestrator.bags import done_by_session, done_trials
+from cassl.orchestrator.executor import GraphExecutor, wait_until_up
 from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
+from cassl.orchestrator.robot_client import JUDGES, Timeouts
 from cassl.orchestrator.robots import RobotPool
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.datasets import TRIALS_TOPIC
@@ -110,8 +111,10 @@ class OrchestratorNode(Node):
             raise NodeFinished(self.code)
 
     def _wait_for_graph(self) -> None:
-        wait_until_up(lambda: list(dict.fromkeys(name for e in self.robots for name, up in e.ready().items() if not up)),
-                      self.startup_timeout, f"the graph is not up after {self.startup_timeout:g} s")
+        def missing() -> list[str]:
+            return list(dict.fromkeys(name for e in self.robots for name, up in e.ready().items() if not up))
+
+        wait_until_up(missing, self.startup_timeout, f"the graph is not up after {self.startup_timeout:g} s")
 
     def _plan(self) -> list[PlannedTrial]:
         if self.task == "experiment":

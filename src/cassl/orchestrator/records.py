@@ -1,21 +1,29 @@
-"""Pieces of a GraspTrial record: the object crop, poses, controls, and the placeholders of a trial that
-stopped before its controls or its image were known."""
+"""A trial's GraspTrial record and its pieces: the object crop, poses, controls, and the placeholders of a
+trial that stopped before its controls or its image were known."""
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from geometry_msgs.msg import Pose
 from sensor_msgs.msg import Image, RegionOfInterest
 
+from cassl.experiment.plan import PlannedTrial
+from cassl.experiment.steps import Sampling
 from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl.ros_time import time_msg
 from cassl_learner import samplers
 from cassl_learner.controls import CONTROLS
-from cassl_msgs.msg import GraspControls
+from cassl_msgs.msg import GraspControls, GraspTrial
+
+if TYPE_CHECKING:
+    from cassl.orchestrator.trial import TrialResult
 
 # Controls recorded for a trial that ended before any were chosen: each range's low end, rule FIXED.
 UNCHOSEN = samplers.fixed(np.array([c.low for c in CONTROLS]))
+BASE_FRAME = "base_link"
 
 
 def crop_roi(bbox: RegionOfInterest, width: int, height: int) -> tuple[int, int, int, int]:
@@ -58,3 +66,35 @@ def controls_msg(choice: samplers.Choice) -> GraspControls:
     v = choice.values
     return GraspControls(theta=float(v[0]), alpha=float(v[1]), beta=float(v[2]), height=float(v[3]),
                          mode=int(round(v[4])), force=float(v[5]), bins=[int(b) for b in choice.bins])
+
+
+def trial_message(trial: PlannedTrial, sampling: Sampling, result: TrialResult, session: str, robot: str,
+                  stamp: float) -> GraspTrial:
+    """The GraspTrial of a trial's result: what it saw and chose as far as it came (before its controls were
+    chosen: the design row's or UNCHOSEN; before an image: blank_crop), its outcome and times."""
+    msg = GraspTrial(session=session, trial_id=trial.trial_id, phase=trial.phase, stage=trial.stage,
+                     design_row=trial.design_row, seed=trial.seed, object_id=trial.object_id,
+                     dimension=sampling.stage_dimension if sampling.mode == "cassl_stage" else "", robot=robot,
+                     object_pose=result.object_pose, success=result.success, outcome=result.outcome,
+                     failure_detail=result.detail, total_time=result.total_time)
+    msg.header.frame_id, msg.header.stamp = BASE_FRAME, time_msg(stamp)
+    decision = result.decision
+    if decision is None:
+        choice = samplers.quasi_random(sampling.values) if sampling.mode == "quasi_random" else UNCHOSEN
+    else:
+        choice = decision.choice
+        msg.patch_x, msg.patch_y = decision.patch
+        msg.model_id, msg.probabilities = decision.model_id, list(decision.probabilities)
+    msg.controls, msg.sampling_rules = controls_msg(choice), [int(r) for r in choice.rules]
+    if result.seen is None:
+        msg.object_crop = blank_crop()
+        msg.crop_roi.width = msg.crop_roi.height = 1
+    else:
+        msg.detection = result.seen.target
+        msg.object_crop, msg.crop_roi = object_crop(result.seen.rgb, result.seen.target.bbox)
+    if result.grasp_pose is not None:
+        msg.grasp_pose = pose(*result.grasp_pose)
+    times = result.times
+    msg.perception_time, msg.policy_time = times["perception"], times["policy"]
+    msg.planning_time, msg.execution_time = times["planning"], times["execution"]
+    return msg

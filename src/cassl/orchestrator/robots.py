@@ -13,8 +13,8 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
-from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import PlannedTrial
+from cassl.experiment.steps import Sampling
 from cassl.orchestrator.executor import GraphExecutor
 from cassl_learner.datasets import TrialRecord
 

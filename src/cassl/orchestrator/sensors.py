@@ -13,10 +13,11 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
 from cassl.ros_time import to_seconds
 from cassl_msgs.msg import DetectedObjects
 from robotiq_3f_interfaces.msg import Status
-from sensor_msgs.msg import CameraInfo, Image, JointState
 
 KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
 CLOCK_BACK = 5.0  # s: a frame or joint state this much older than the clock comes from a restarted sim
