@@ -151,7 +151,8 @@ def policy_ms(run_dir: Path) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("batch", type=Path, nargs="+", help="the fixed batch's bags (`cassl collect --profile ablation`)")
+    parser.add_argument("batch", type=Path, nargs="+",
+                        help="the fixed batch's bags (`cassl collect --profile ablation`)")
     parser.add_argument("--work", type=Path, required=True, help="folder for checkpoints and evaluation runs")
     parser.add_argument("--out", type=Path, required=True, help="folder for ablation.json and report.md")
     parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated (default: all)")
@@ -277,7 +278,8 @@ def markdown(summary: dict) -> str:
              "modal theta bin; the mean axial correlation of the closing direction with the object's yaw over "
              "elongated objects (n). Training time and images/s, and the policy's median answer time per trial, "
              "as measured beside the graph's two robots.", "",
-             "| variant | what changes | success per seed [Wilson 95%] | against | theta bins / modal | theta ~ yaw (n) "
+             "| variant | what changes | success per seed [Wilson 95%] | against | theta bins / modal "
+             "| theta ~ yaw (n) "
              + ("| offline theta bins / corr " if offline else "") + "| train s (images/s) | policy ms |",
              "|---|---|---|---|---|---|" + ("---|" if offline else "") + "---|---|"]
     for name, row in summary["variants"].items():
@@ -296,7 +298,8 @@ def markdown(summary: dict) -> str:
             if "train_s" in e["timing"]:
                 timing.append(f"{e['timing']['train_s']} ({e['timing']['images_per_s']})")
         vs = row.get("paired")
-        vs_cell = (f"{row['against']}: {vs['difference'] * 100:+.1f} [{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
+        vs_cell = (f"{row['against']}: {vs['difference'] * 100:+.1f} "
+                   f"[{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
                    f"{vs['a_only']} vs {vs['b_only']}, p = {vs['mcnemar_p']:.3g}") if vs else ""
         lines.append(f"| {name} | {row['what']} | {'; '.join(cells)} | {vs_cell} | {'; '.join(d[0] for d in dep)} | "
                      f"{'; '.join(d[1] for d in dep)} | " + (f"{'; '.join(screened)} | " if offline else "") +

@@ -60,7 +60,8 @@ def main() -> None:
     print(json.dumps({
         "command": " ".join(command), "exit_code": code, "minutes": round((time.monotonic() - start) / 60, 1),
         "kills": [{"node": n, "pid": p, "trials_done": d} for n, p, d in faults.killed],
-        "planned": len(plan), "recorded": sum(ids.values()), "recorded_twice": sorted(i for i, c in ids.items() if c > 1),
+        "planned": len(plan), "recorded": sum(ids.values()),
+        "recorded_twice": sorted(i for i, c in ids.items() if c > 1),
         "missing": sorted({t.trial_id for t in plan} - set(ids)), "log": str(log),
     }, indent=2))
 

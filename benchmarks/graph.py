@@ -25,9 +25,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
-
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 

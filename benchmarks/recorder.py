@@ -53,7 +53,8 @@ def run_rate(rate: float, seconds: float, storage: str, env: dict, work: Path) -
     messages = sum(counts.values())
     return {
         "rate_hz": rate, "frames_sent": frames, "frames_recorded": recorded, "lost": frames - recorded,
-        "messages_per_s": round(messages / max(duration, 1e-9), 1), "mb_per_s": round(size / 1e6 / max(duration, 1e-9), 1),
+        "messages_per_s": round(messages / max(duration, 1e-9), 1),
+        "mb_per_s": round(size / 1e6 / max(duration, 1e-9), 1),
         "wall_s": round(elapsed, 2),
     }
 

@@ -93,7 +93,8 @@ def summarise(samples: list[dict]) -> dict:
     for label, lo, hi in (("rate_first_tenth", 0, total / 10), ("rate_last_tenth", total * 0.9, total)):
         window = [s for s in samples if lo <= s["trials"] <= hi]
         if len(window) >= 2 and window[-1]["t"] > window[0]["t"]:
-            out[label] = round(60 * (window[-1]["trials"] - window[0]["trials"]) / (window[-1]["t"] - window[0]["t"]), 1)
+            trials, seconds = window[-1]["trials"] - window[0]["trials"], window[-1]["t"] - window[0]["t"]
+            out[label] = round(60 * trials / seconds, 1)
     return out
 
 

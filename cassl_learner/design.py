@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 from SALib.sample import sobol as sobol_sample
 
-from .controls import CONTROLS, K, NAMES, values_to_bins
+from .controls import CONTROLS, NAMES, K, values_to_bins
 
 
 def salib_problem() -> dict:

@@ -4,8 +4,9 @@ Trunks: 'alexnet' (the paper's conv1-5 + fc6, randomly initialised: no offline I
 'compact' (a small CNN for small patches on CPU), 'efficientnet_lite0' (ImageNet-pretrained, offline).
 Input: uint8 RGB images (N, H, W, 3) at the trunk's input size; normalised inside with ImageNet stats.
 A frozen network (NetworkConfig.frozen, pretrained trunks only) keeps the trunk's ImageNet features fixed, batch
-norm statistics included, and trains fc6 and the heads. A blind network (NetworkConfig.blind) sees one constant image (the ImageNet mean) in place of every input, in
-training and inference alike: it can learn only which controls work on average (a baseline for the image's worth).
+norm statistics included, and trains fc6 and the heads. A blind network (NetworkConfig.blind) sees one constant
+image (the ImageNet mean) in place of every input, in training and inference alike: it can learn only which
+controls work on average (a baseline for the image's worth).
 """
 from __future__ import annotations
 
@@ -82,10 +83,12 @@ def compact_trunk() -> tuple[nn.Module, int]:
     """A 5x5 stride-2 stem + pool, three 3x3 conv blocks (64/128/128) with batch norm, global average
     pool, fc6 128 -> 256. At 64 px the spatial sizes are 32, 16, 8, 4, 2."""
     def block(cin: int, cout: int) -> list[nn.Module]:
-        return [nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True), nn.MaxPool2d(2)]
+        return [nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True),
+                nn.MaxPool2d(2)]
 
     layers = nn.Sequential(
-        nn.Conv2d(3, 32, 5, stride=2, padding=2, bias=False), nn.BatchNorm2d(32), nn.ReLU(inplace=True), nn.MaxPool2d(2),
+        nn.Conv2d(3, 32, 5, stride=2, padding=2, bias=False), nn.BatchNorm2d(32), nn.ReLU(inplace=True),
+        nn.MaxPool2d(2),
         *block(32, 64), *block(64, 128), *block(128, 128),
         nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(128, 256), nn.ReLU(inplace=True),
     )

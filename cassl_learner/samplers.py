@@ -12,7 +12,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from .controls import BINS, CONTROLS, K, NAMES, check_values, index_of, values_to_bins
+from .controls import BINS, CONTROLS, NAMES, K, check_values, index_of, values_to_bins
 
 EPSILON_POST = 0.15
 EPSILON_PRE = 0.7

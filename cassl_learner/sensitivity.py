@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from SALib.analyze import sobol as sobol_analyze
 
-from .controls import K, NAMES, index_of
+from .controls import NAMES, K, index_of
 from .design import Design, rows_per_sample, salib_problem, sobol_design
 
 Surrogate = Callable[[np.ndarray], np.ndarray]

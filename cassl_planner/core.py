@@ -13,13 +13,25 @@ import time
 import numpy as np
 
 from cassl.robot import description as rd
-from cassl_planner.collision import Box, CollisionWorld, table_box
 from cassl_planner.chain import quaternion_matrix
+from cassl_planner.collision import Box, CollisionWorld, table_box
 from cassl_planner.ik import LOWER, UPPER, ArmIK
 from cassl_planner.planning import ArmPlanner, set_seed
-from cassl_planner.requests import (GOAL_IN_COLLISION, INVALID_REQUEST, LIMIT_TOLERANCE, NO_PLAN, OK, UNREACHABLE,
-                                    PlanResult, PlannerConfig, arm_positions, finite, limits_error)
+from cassl_planner.requests import (
+    GOAL_IN_COLLISION,
+    INVALID_REQUEST,
+    LIMIT_TOLERANCE,
+    NO_PLAN,
+    OK,
+    UNREACHABLE,
+    PlannerConfig,
+    PlanResult,
+    arm_positions,
+    finite,
+    limits_error,
+)
 from cassl_planner.timing import parameterise
+
 
 class PlannerCore:
     """Collision world + IK + OMPL planner, one per process."""

@@ -4,7 +4,8 @@ A request's goal is a TCP (grasp_frame) pose in base_link (goal_pose; frame_id '
 goal_joints when given. Obstacles are the request's detections, each a box from its image bbox and heights
 (see obstacles.py; the camera model is the robot model's unless `camera_position`/`camera_orientation`
 are set, intrinsics `fx, fy, cx, cy`); the table top is at their median H_table (else `table_height`, else
-the workcell's nominal table, cassl.robot.workcell). The hand may touch the detections listed in allowed_contacts (by id; "table": the table).
+the workcell's nominal table, cassl.robot.workcell). The hand may touch the detections listed in
+allowed_contacts (by id; "table": the table).
 The trajectory starts at the request's start and names the 7 arm joints. `planner` and `time_budget` may
 be changed while running (ros2 param set). The process must leave with os._exit (cassl.run_node does),
 see planning.py.

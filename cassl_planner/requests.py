@@ -41,7 +41,8 @@ class PlannerConfig:
                 and 0 < self.velocity_scale <= 1 and self.acceleration > 0 and self.sample_period > 0
                 and self.ik_restarts >= 1 and 0 <= self.goal_bias <= 1 and self.planner_range >= 0):
             return ("need time_budget, resolution, acceleration, sample_period > 0; collision_margin, "
-                    "self_margin >= 0; velocity_scale in (0, 1], ik_restarts >= 1, goal_bias in [0, 1], planner_range >= 0")
+                    "self_margin >= 0; velocity_scale in (0, 1], ik_restarts >= 1, goal_bias in [0, 1], "
+                    "planner_range >= 0")
         return ""
 
 

@@ -31,7 +31,7 @@ from cassl.robot import grasp_pose
 from cassl.robot.hand import validate_command
 from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl.robot.workcell import TABLE_HEIGHT
-from cassl_sim.world import JointPath, PlacedObject, SimWorld, TIMESTEP
+from cassl_sim.world import TIMESTEP, JointPath, PlacedObject, SimWorld
 
 SUCCESS, MISSED, SLIPPED, COLLISION, UNREACHABLE = "success", "missed", "slipped", "collision", "unreachable"
 OUTCOME_CODES = {SUCCESS: 0, MISSED: 1, SLIPPED: 2, COLLISION: 3, UNREACHABLE: 4}  # GraspTrial.OUTCOME_*

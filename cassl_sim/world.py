@@ -213,7 +213,7 @@ class SimWorld:
         self.set_arm(seed)
         q = self.pb.calculateInverseKinematics(
             self.robot, self.tcp, list(position), list(quaternion), lowerLimits=list(rd.ARM_LOWER),
-            upperLimits=list(rd.ARM_UPPER), jointRanges=[u - l for l, u in zip(rd.ARM_LOWER, rd.ARM_UPPER)],
+            upperLimits=list(rd.ARM_UPPER), jointRanges=[hi - lo for lo, hi in zip(rd.ARM_LOWER, rd.ARM_UPPER)],
             restPoses=list(seed), maxNumIterations=100, residualThreshold=1e-5)
         q = rd.wrap_to_limits(q[:7], clamp=True)
         self.set_arm(q)

@@ -16,7 +16,6 @@ from cassl.launch.launcher import die_with_parent
 from cassl.ros_env import claim_domain_id, remove_stale_shared_memory, ros_environment
 
 
-
 @pytest.fixture
 def ros_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
     """Environment for this test's graph: its own domain, discovery on localhost, logs under tmp_path.

@@ -24,11 +24,11 @@ Topics, actions and units: see docs/sim.md.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import queue
 import threading
 import time
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,18 +42,27 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from cassl.errors import ConfigError
-from cassl.robot import description as rd
-from cassl.robot.hand import (CLOSED_POSITION, FORCE_RANGE, MODE_PINCH, MODE_WIDE, MODES_OF_ROBOTIQ, ROBOTIQ_MODES,
-                              SPREAD, force_of, validate_gripper_command)
-from cassl.ros_time import time_msg, to_seconds
 from cassl.image_conversion import camera_info_msg, to_image_msg
-from control_msgs.action import FollowJointTrajectory, GripperCommand
+from cassl.robot import description as rd
+from cassl.robot.hand import (
+    CLOSED_POSITION,
+    FORCE_RANGE,
+    MODE_PINCH,
+    MODE_WIDE,
+    MODES_OF_ROBOTIQ,
+    ROBOTIQ_MODES,
+    SPREAD,
+    force_of,
+    validate_gripper_command,
+)
+from cassl.ros_time import time_msg, to_seconds
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
 from cassl_sim.gripper import CLOSE_RATE, FINGER_SHARE, PROXIMAL_LEVER, STALL_RATE
 from cassl_sim.trial import APPROACH_STOP_FORCE, TIPS_CROSSED
 from cassl_sim.world import TIMESTEP, JointPath, SimWorld
+from control_msgs.action import FollowJointTrajectory, GripperCommand
 from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status
 from robotiq_3f_interfaces.srv import ChangeGraspingMode
 

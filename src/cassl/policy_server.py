@@ -9,13 +9,13 @@ LoadPolicy keeps the current model.
 from __future__ import annotations
 
 import torch
-from cassl_msgs.msg import GraspControls
-from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 from rclpy.node import Node
 
 from cassl.errors import ConfigError
 from cassl.policy.service_core import PolicyCore, PolicyRequestError
 from cassl_learner.checkpoints import CheckpointError
+from cassl_msgs.msg import GraspControls
+from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 
 
 class PolicyServerNode(Node):

@@ -90,7 +90,8 @@ def ros_environment(
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     if link is not None:
         if discovery_range not in (None, SUBNET):
-            raise ConfigError(f"a split graph (--address, --peers) discovers its peers on SUBNET, not {discovery_range}")
+            raise ConfigError("a split graph (--address, --peers) discovers its peers on SUBNET, "
+                              f"not {discovery_range}")
         if link.tls is not None:
             env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
             env.pop("ROS_STATIC_PEERS", None)

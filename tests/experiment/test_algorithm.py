@@ -7,7 +7,6 @@ import json
 from dataclasses import replace
 
 import pytest
-
 from synthetic_executor import Killed, SyntheticExecutor
 
 from cassl.experiment.algorithm import Algorithm1

@@ -17,15 +17,15 @@ import time
 from pathlib import Path
 
 import rclpy
-from cassl_msgs.action import ExecuteTrajectory
-from cassl_msgs.msg import GraspControls, GraspTrial
-from cassl_msgs.srv import GetGraspPolicy
 from rclpy.action import ActionServer
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from cassl.launch.launcher import die_with_parent
+from cassl_msgs.action import ExecuteTrajectory
+from cassl_msgs.msg import GraspControls, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
 
 READY = "ipc_peer ready"
 

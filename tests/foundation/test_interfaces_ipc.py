@@ -3,13 +3,13 @@
 import signal
 
 import pytest
-from cassl_msgs.action import ExecuteTrajectory
-from cassl_msgs.msg import GraspControls, GraspTrial
-from cassl_msgs.srv import GetGraspPolicy
+from ipc_peer import start_peer
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from ipc_peer import start_peer
+from cassl_msgs.action import ExecuteTrajectory
+from cassl_msgs.msg import GraspControls, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
 
 
 @pytest.fixture

@@ -114,7 +114,8 @@ def test_signal_stops_every_node_in_reverse_order_and_exits_0(sig, tmp_path, ros
     assert set(pids) == {"recorder", "head_camera", "policy_echo"} and all(alive(p) for p in pids.values())
     launch.process.send_signal(sig)
     assert launch.wait(60) == 0, launch.output()
-    stops = [m.group(1) for m in (re.search(r"\[launch\] stopped (\w+) \(exit code 0\)", l) for l in launch.lines) if m]
+    stopped = re.compile(r"\[launch\] stopped (\w+) \(exit code 0\)")
+    stops = [m.group(1) for m in (stopped.search(line) for line in launch.lines) if m]
     assert stops == ["policy_echo", "head_camera", "recorder"], launch.output()
     assert_all_gone(pids.values())
     (bag,) = (tmp_path / "run" / "bags").iterdir()  # relative bag_dir lands in the run folder

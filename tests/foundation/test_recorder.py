@@ -6,11 +6,11 @@ import time
 
 import numpy as np
 import pytest
-from cassl_msgs.msg import GraspTrial
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 
 from cassl.demo.pattern import pattern_frame
+from cassl_msgs.msg import GraspTrial
 
 FRAMES = 90  # 3 s at 30 Hz
 TRIALS = 20
@@ -116,9 +116,9 @@ def _settled(bag, quiet: float, timeout: float) -> bool:
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_bag_is_recovered_with_every_flushed_trial(storage, tmp_path, start_node, ros_node,
                                                                    spin_until):
-    from cassl.cli import main
-
     from sensor_msgs.msg import Image
+
+    from cassl.cli import main
 
     seen: list[Image] = []
     ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", seen.append, 100)

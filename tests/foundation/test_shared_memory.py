@@ -5,10 +5,10 @@ import os
 import signal
 from pathlib import Path
 
-from cassl_msgs.srv import GetGraspPolicy
 from ipc_peer import start_peer
 
 from cassl.ros_env import SHM_DIR, remove_stale_shared_memory
+from cassl_msgs.srv import GetGraspPolicy
 
 
 def _touch(directory: Path, *names: str) -> None:

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 import torch
+from learner_synthetic import make, objects
 
 from cassl_learner.baselines import constant_policy, modal_bins
 from cassl_learner.checkpoints import train_digest
@@ -8,8 +9,6 @@ from cassl_learner.controls import BINS
 from cassl_learner.inference import infer
 from cassl_learner.network import NetworkConfig, PolicyNet, grasp_loss
 from cassl_learner.training import TrainConfig, train_stage
-
-from learner_synthetic import make, objects
 
 
 def test_a_constant_policy_chooses_its_bins_for_every_image_at_a_random_patch():

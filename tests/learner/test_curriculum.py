@@ -51,7 +51,8 @@ def test_table_two():
     # step 1 by hand: height (0.788 - 0.124) + |0.0956| + |0.0385| + |-0.236| + |-0.0519| + |-0.260| = 1.3460
     assert c.steps[0].chosen == ("height",)
     assert c.steps[0].energy == pytest.approx(1.3460)
-    assert c.order == ("height", "mode", "theta", "alpha", "force", "beta")  # the paper prints h, theta, f, M, alpha, beta
+    # the paper prints h, theta, f, M, alpha, beta
+    assert c.order == ("height", "mode", "theta", "alpha", "force", "beta")
 
 
 def test_fixed_order():

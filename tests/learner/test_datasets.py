@@ -9,8 +9,16 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from cassl.bag.typestore import cassl_typestore
 from cassl_learner.datasets import (
-    LABELLED_OUTCOMES, TRIALS_TOPIC, DatasetError, TrialDataset, build_dataset, concatenate, deduplicate,
-    design_outcomes, load_bags, record_from_message,
+    LABELLED_OUTCOMES,
+    TRIALS_TOPIC,
+    DatasetError,
+    TrialDataset,
+    build_dataset,
+    concatenate,
+    deduplicate,
+    design_outcomes,
+    load_bags,
+    record_from_message,
 )
 
 MSG = Path(__file__).resolve().parents[2] / "cassl_msgs" / "msg" / "GraspTrial.msg"
@@ -29,8 +37,9 @@ def trial(store, session="s1", trial_id=0, success=True, outcome=0, design_row=-
     roi = t["sensor_msgs/msg/RegionOfInterest"]
     image = t["sensor_msgs/msg/Image"](header=header, height=crop.shape[0], width=crop.shape[1], encoding="rgb8",
                                        is_bigendian=0, step=crop.shape[1] * 3, data=crop.ravel().copy())
-    detection = t["cassl_msgs/msg/DetectedObject"](id=0, bbox=roi(x_offset=110, y_offset=210, height=20, width=30, do_rectify=False),
-                                                   mask_area=500, centroid=point, height_pc=0.8, table_height=0.7)
+    bbox = roi(x_offset=110, y_offset=210, height=20, width=30, do_rectify=False)
+    detection = t["cassl_msgs/msg/DetectedObject"](id=0, bbox=bbox, mask_area=500, centroid=point, height_pc=0.8,
+                                                   table_height=0.7)
     controls = t["cassl_msgs/msg/GraspControls"](theta=0.5, alpha=0.0, beta=0.1, height=0.5, mode=1, force=30.0,
                                                 bins=np.array(bins, dtype=np.int16))
     return t["cassl_msgs/msg/GraspTrial"](

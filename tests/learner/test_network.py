@@ -52,8 +52,9 @@ def test_pretrained_trunk_holds_the_imagenet_weights_and_scratch_does_not():
 
 
 def test_a_frozen_trunk_keeps_its_imagenet_weights_and_statistics_while_the_heads_learn():
-    from cassl_learner.training import TrainConfig, train_stage
     from learner_synthetic import make, objects
+
+    from cassl_learner.training import TrainConfig, train_stage
 
     config = NetworkConfig(trunk="efficientnet_lite0", input_size=32, frozen=True)
     data, _ = make(64, objects("o", 4), seed=0)

@@ -6,7 +6,14 @@ import pytest
 
 from cassl_learner.controls import BINS, bins_to_values
 from cassl_learner.samplers import (
-    Rule, cassl_stage, epsilon_greedy, fixed, greedy, quasi_random, random, uncertainty_bin,
+    Rule,
+    cassl_stage,
+    epsilon_greedy,
+    fixed,
+    greedy,
+    quasi_random,
+    random,
+    uncertainty_bin,
 )
 
 MSG = Path(__file__).resolve().parents[2] / "cassl_msgs" / "msg" / "GraspTrial.msg"

@@ -11,13 +11,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
+from learner_synthetic import HEIGHT_RATE, make, objects, theta_ok
 
 from cassl_learner.datasets import DatasetError, concatenate
 from cassl_learner.inference import predict
 from cassl_learner.network import NetworkConfig
 from cassl_learner.samplers import uncertainty_bin
 from cassl_learner.training import TrainConfig, draw_epoch, split_by_object, train_stage
-from learner_synthetic import HEIGHT_RATE, make, objects, theta_ok
 
 CONFIG = TrainConfig(NetworkConfig("compact", 32), epochs=8, lr=1e-3, batch_size=64, seed=0)
 

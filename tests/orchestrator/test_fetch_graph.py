@@ -20,7 +20,6 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
-from cassl_msgs.msg import GraspTrial  # noqa: E402
 from cassl.commands.run import GRAPHS  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
@@ -29,6 +28,7 @@ from cassl_learner.checkpoints import save_checkpoint  # noqa: E402
 from cassl_learner.controls import NAMES  # noqa: E402
 from cassl_learner.network import NetworkConfig, PolicyNet  # noqa: E402
 from cassl_learner.training import TrainConfig  # noqa: E402
+from cassl_msgs.msg import GraspTrial  # noqa: E402
 
 STANDING_IN = {"name": "sim_world", "node": "sim_world", "params": str(GRAPHS.parent / "sim.yaml"),
                "parameters": {"sim_services": False, "real_time_factor": 1.0, "camera_rate": 2.0,

@@ -5,14 +5,14 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from sensor_msgs.msg import RegionOfInterest  # noqa: E402
-
 import threading  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from cassl.experiment.steps import Sampling  # noqa: E402
+from sensor_msgs.msg import RegionOfInterest  # noqa: E402
+
 from cassl.experiment.plan import PlannedTrial  # noqa: E402
+from cassl.experiment.steps import Sampling  # noqa: E402
 from cassl.launch.graph import load_graph  # noqa: E402
 from cassl.launch.robots import robot_namespaces, with_robots  # noqa: E402
 from cassl.orchestrator.progress import ProgressLines  # noqa: E402
@@ -104,12 +104,12 @@ def test_robot_graph_repeats_the_robot_nodes_under_their_namespaces():
 
 
 def test_the_first_detections_after_a_time_are_the_earliest_frame_not_the_latest():
-    from cassl_msgs.msg import DetectedObject, DetectedObjects
     from sensor_msgs.msg import Image
     from std_msgs.msg import Header
 
     from cassl.orchestrator.sensors import Sensors
     from cassl.ros_time import time_msg
+    from cassl_msgs.msg import DetectedObject, DetectedObjects
 
     sensors = Sensors()
     for t in (0.5, 1.0, 1.5):  # the worker looks only after all three came (a loaded machine)
@@ -148,12 +148,12 @@ def test_what_a_close_did_is_read_from_messages_published_after_its_result():
     """Under load, joint states, hand statuses and depth frames sent during a close can still be arriving
     after its result came, stamped later than the clock the orchestrator had then: they do not count, the
     first published after the result does (the CI failure where a lift started from a mid-squeeze arm)."""
-    from robotiq_3f_interfaces.msg import Status
     from sensor_msgs.msg import Image, JointState
     from std_msgs.msg import Header
 
     from cassl.orchestrator.sensors import Sensors
     from cassl.ros_time import time_msg
+    from robotiq_3f_interfaces.msg import Status
 
     sensors, result_came = Sensors(), 1_000_000
     clock_then = sensors.clock

@@ -42,8 +42,9 @@ def test_replies_mean_done_another_object_skip_or_ask_again():
 
 def test_cassl_placement_answers_from_its_console_and_keeps_serving(ros_env, ros_node, spin_until):
     pytest.importorskip("rclpy")
-    from cassl_msgs.srv import SceneCommand
     from geometry_msgs.msg import Pose
+
+    from cassl_msgs.srv import SceneCommand
 
     process = subprocess.Popen([sys.executable, "-m", "cassl.cli", "placement"], env=ros_env, stdin=subprocess.PIPE,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,

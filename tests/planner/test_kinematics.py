@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from cassl.robot import description as rd
-from cassl_planner.chain import chain_to, tcp_chain
 from cassl_planner import collision
+from cassl_planner.chain import chain_to, tcp_chain
 from cassl_planner.collision import Box, CollisionWorld
 from cassl_planner.ik import LOWER, UPPER, ArmIK, line_waypoints, rotation_error, wrap
 from cassl_sim.world import SimWorld

@@ -12,8 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from cassl_msgs.msg import DetectedObject, DetectedObjects
-from cassl_msgs.srv import PlanArm
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import RegionOfInterest
@@ -23,6 +21,8 @@ from cassl.robot import description as rd
 from cassl.robot import grasp_pose as gp
 from cassl.robot.camera import Intrinsics
 from cassl.robot.description import camera_pose
+from cassl_msgs.msg import DetectedObject, DetectedObjects
+from cassl_msgs.srv import PlanArm
 from cassl_planner.collision import CollisionWorld
 from cassl_planner.obstacles import detection_box
 
@@ -151,7 +151,8 @@ def test_planner_and_perception_stop_cleanly_under_the_launcher(tmp_path, ros_en
     reader = threading.Thread(target=lambda: lines.extend(iter(launch.stdout.readline, "")), daemon=True)
     reader.start()  # the deadline holds even when the launcher prints nothing
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and launch.poll() is None and not any("planner up" in l for l in list(lines)):
+    up = lambda: any("planner up" in line for line in list(lines))  # noqa: E731
+    while time.monotonic() < deadline and launch.poll() is None and not up():
         time.sleep(0.1)
     assert any("planner up" in line for line in list(lines)), "".join(lines)
     launch.send_signal(signal.SIGINT)

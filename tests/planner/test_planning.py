@@ -10,10 +10,10 @@ import pytest
 from probe_client import grasp_request, run_probe
 
 from cassl.robot import description as rd
-from cassl_planner.chain import tcp_chain, quaternion_matrix
+from cassl_planner.chain import quaternion_matrix, tcp_chain
 from cassl_planner.collision import Box, CollisionWorld
-from cassl_planner.requests import GOAL_IN_COLLISION, INVALID_REQUEST, NO_PLAN, OK, UNREACHABLE, PlannerConfig
 from cassl_planner.ik import rotation_error
+from cassl_planner.requests import GOAL_IN_COLLISION, INVALID_REQUEST, NO_PLAN, OK, UNREACHABLE, PlannerConfig
 
 DENSE_STEP = 0.004  # rad (max-norm) between checks: five times finer than the planner's 0.02 rad (L2)
 HOME = list(rd.HOME)

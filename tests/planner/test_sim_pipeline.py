@@ -5,19 +5,19 @@ placed object is detected, a pre-grasp over it is planned around it and executed
 from pathlib import Path
 
 import numpy as np
-from cassl_msgs.action import ExecuteTrajectory
-from control_msgs.action import FollowJointTrajectory
-from cassl_msgs.msg import DetectedObjects
-from cassl_msgs.srv import PlanArm, SceneCommand
 from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl.robot import description as rd
+from cassl_msgs.action import ExecuteTrajectory
+from cassl_msgs.msg import DetectedObjects
+from cassl_msgs.srv import PlanArm, SceneCommand
 from cassl_planner.chain import quaternion_matrix
 from cassl_planner.grasp import grasp_motions, grasp_poses
 from cassl_planner.ik import ArmIK
 from cassl_planner.timing import parameterise
+from control_msgs.action import FollowJointTrajectory
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 BOX = np.array([0.06, 0.04, 0.08])  # box_06x04x08's extents

@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import numpy as np
-from cassl_msgs.srv import GetGraspPolicy
 
 from cassl.image_conversion import to_image_msg
 from cassl_learner.controls import BINS
 from cassl_learner.datasets import TrialDataset
+from cassl_msgs.srv import GetGraspPolicy
 
 SCENE = np.full((120, 160, 3), 90, dtype=np.uint8)
 SCENE[40:80, 60:100] = (200, 60, 40)

@@ -3,12 +3,12 @@ import math
 from pathlib import Path
 
 import numpy as np
-from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 from policy_helpers import BOX, SCENE, make_request
 
 from cassl.policy.service_core import PolicyCore
 from cassl_learner.controls import BINS, NAMES
 from cassl_learner.samplers import Rule
+from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 
 Req = GetGraspPolicy.Request
 PARAMS = Path(__file__).resolve().parents[2] / "config" / "policy_server.yaml"

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-from cassl_msgs.srv import GetGraspPolicy
 from policy_helpers import BOX, SCENE
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -19,6 +18,7 @@ from cassl.bag.writer import BagWriter
 from cassl.cli import main
 from cassl.image_conversion import from_image_msg, to_image_msg
 from cassl.launch.launcher import die_with_parent
+from cassl_msgs.srv import GetGraspPolicy
 
 RGB, INFO = "/head_camera/rgb/image_raw", "/head_camera/rgb/camera_info"
 FRAMES, PERIOD_NS = 5, 200_000_000  # 0.8 s from first to last frame

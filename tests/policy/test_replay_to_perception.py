@@ -12,8 +12,6 @@ import pytest
 pytest.importorskip("rclpy")
 
 from builtin_interfaces.msg import Time  # noqa: E402
-from cassl_msgs.msg import DetectedObjects  # noqa: E402
-from cassl_msgs.srv import GetGraspPolicy  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
@@ -23,6 +21,8 @@ from cassl.image_conversion import camera_info_msg, from_image_msg, to_image_msg
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.robot.description import CAMERA_FRAME  # noqa: E402
 from cassl_learner.controls import BINS, CONTROLS  # noqa: E402
+from cassl_msgs.msg import DetectedObjects  # noqa: E402
+from cassl_msgs.srv import GetGraspPolicy  # noqa: E402
 from cassl_sim import objects  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
 

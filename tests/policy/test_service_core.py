@@ -3,8 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from cassl_msgs.msg import GraspTrial
-from cassl_msgs.srv import GetGraspPolicy
+from policy_helpers import BOX, SCENE, make_request
 
 from cassl.policy import service_core
 from cassl.policy.service_core import PolicyCore, PolicyRequestError, stage_order
@@ -12,7 +11,8 @@ from cassl_learner import samplers
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.controls import BINS, CONTROLS, NAMES
 from cassl_learner.inference import infer
-from policy_helpers import BOX, SCENE, make_request
+from cassl_msgs.msg import GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
 
 Req = GetGraspPolicy.Request
 

@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from cassl.report.image_dependence import (
-    Choice, axial_correlation, bin_usage, closing_yaw, elongation, image_dependence, theta_follows_object,
+    Choice,
+    axial_correlation,
+    bin_usage,
+    closing_yaw,
+    elongation,
+    image_dependence,
+    theta_follows_object,
 )
 from cassl_learner.controls import CONTROLS
 

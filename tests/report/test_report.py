@@ -26,9 +26,8 @@ ST = np.array([0.2, 0.05, 0.04, 0.6, 0.1, 0.3])
 def grasp_trial(trial_id: int, phase: int, stage: int, outcome: int, dimension: str = ""):
     """A GraspTrial (rclpy) with mid-range controls, a small crop and the TIMES; its robot time is 3 s per
     trial id (write_trials records it 1 ms per id: the report's wall clock must use the latter)."""
-    from cassl_msgs.msg import GraspControls, GraspTrial
-
     from cassl.image_conversion import to_image_msg
+    from cassl_msgs.msg import GraspControls, GraspTrial
 
     trial = GraspTrial(session=SESSION, trial_id=trial_id, phase=phase, stage=stage, dimension=dimension,
                        design_row=trial_id if phase == GraspTrial.PHASE_SENSITIVITY else -1,
@@ -163,7 +162,8 @@ def test_report_of_a_full_run(copy_of, capsys):
     assert [(r["model"], r["trials"], r["bin_usage"]["theta"]["modal_bin"], r["bin_usage"]["theta"]["bins_used"])
             for r in report["image_dependence"]] == [("M0", 4, 10, 1), ("M6", 4, 10, 1)]
     assert "| model | trials | theta | alpha | beta | height | mode | force | theta ~ yaw |" in md
-    assert "| M6 | 4 | 1/20, 100.0% | 1/10, 100.0% | 1/10, 100.0% | 1/5, 100.0% | 1/3, 100.0% | 1/20, 100.0% | – |" in md
+    assert ("| M6 | 4 | 1/20, 100.0% | 1/10, 100.0% | 1/10, 100.0% | 1/5, 100.0% | 1/3, 100.0% | 1/20, 100.0% | – |"
+            in md)
     for name in FIGURES:
         assert f"]({name})" in md
 

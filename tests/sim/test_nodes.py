@@ -17,11 +17,11 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 
 from cassl.robot import description as rd  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
+from cassl_msgs.srv import SceneCommand  # noqa: E402
 from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
+from control_msgs.msg import JointTolerance  # noqa: E402
 from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status  # noqa: E402
 from robotiq_3f_interfaces.srv import ChangeGraspingMode  # noqa: E402
-from control_msgs.msg import JointTolerance  # noqa: E402
-from cassl_msgs.srv import SceneCommand  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim.yaml"
 

@@ -12,6 +12,7 @@ pytest.importorskip("rclpy")
 
 from geometry_msgs.msg import Pose  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
+from test_nodes import CONFIG, _box_grasp_joints, _call_action, _trajectory  # noqa: E402
 
 from cassl.guarded.contact import ContactConfig, ContactWatch, on_table  # noqa: E402
 from cassl.robot import description as rd  # noqa: E402
@@ -20,7 +21,6 @@ from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
 from cassl_planner.chain import tcp_chain  # noqa: E402
 from control_msgs.action import FollowJointTrajectory  # noqa: E402
-from test_nodes import CONFIG, _box_grasp_joints, _call_action, _trajectory  # noqa: E402
 
 
 def test_the_contact_watch_stops_on_a_change_from_its_baseline_and_the_table_by_the_fingertips():

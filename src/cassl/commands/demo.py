@@ -45,9 +45,10 @@ def run(args: argparse.Namespace) -> int:
 def call_policy(requests: int, seconds: float) -> int:
     """Wait for a camera frame, call the policy service `requests` times, keep recording for `seconds`."""
     import rclpy
+    from sensor_msgs.msg import Image
+
     from cassl_msgs.msg import DetectedObject
     from cassl_msgs.srv import GetGraspPolicy
-    from sensor_msgs.msg import Image
 
     rclpy.init()
     node = rclpy.create_node("demo_client")

@@ -11,8 +11,8 @@ to feed perception and the policy server without the sim. Runs in the caller's R
 from __future__ import annotations
 
 import argparse
-import signal
 import importlib
+import signal
 import time
 from pathlib import Path
 

@@ -17,7 +17,6 @@ from cassl.errors import ConfigError, NodeFinished
 from cassl.image_conversion import camera_info_msg, to_image_msg
 from cassl.ros_time import time_msg
 
-
 ACK_TIMEOUT = 10.0  # s a finished camera waits for its last frames to be delivered
 
 

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import math
 
-from cassl_msgs.msg import GraspControls, GraspTrial
-from cassl_msgs.srv import GetGraspPolicy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from cassl.errors import ConfigError
 from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl_msgs.msg import GraspControls, GraspTrial
+from cassl_msgs.srv import GetGraspPolicy
 
 TRIAL_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.experiment.steps import Sampling
 from cassl.experiment.plan import CURRICULUM, PlannedTrial
+from cassl.experiment.steps import Sampling
 from cassl_learner.curriculum import Curriculum, fixed_order, importance_first, rank
 from cassl_learner.sensitivity import Indices
 

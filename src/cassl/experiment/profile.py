@@ -3,7 +3,8 @@
     name: quick
     seed: 0
     sensitivity: {sobol_n: 16, source: trials}      # 14 * sobol_n quasi-random trials; source trials|surrogate;
-                                                    # surrogate: additive (default) | pairwise (cassl_learner.surrogates);
+                                                    # surrogate: additive (default) | pairwise
+                                                    # (cassl_learner.surrogates);
                                                     # surrogate_n: its dense design's base samples (default 512)
     curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
     training: {trunk: compact, input_size: 64, epochs: 8, batch_size: 64, lr: 1.0e-4, new_weight: 2.5}

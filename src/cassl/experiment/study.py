@@ -41,8 +41,8 @@ from cassl.experiment.steps import Sampling, Steps, TrialExecutor
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import sobol_design
-from cassl_learner.training import TrainConfig
 from cassl_learner.stability import ranking_stability
+from cassl_learner.training import TrainConfig
 
 BATCH = "batch"
 
@@ -177,7 +177,8 @@ class Replicate:
         m0 = self.folder / BATCH / "checkpoints" / "stage_0.pt"
         steps.train(m0, 0, batch, self.profile.train, (), None)
         train = set(self.study.splits()[self.profile.train_split])
-        results = {"seed": self.seed, "profile": self.profile.name, "sensitivity_source": self.profile.sensitivity_source,
+        results = {"seed": self.seed, "profile": self.profile.name,
+                   "sensitivity_source": self.profile.sensitivity_source,
                    "novel_sets": [name for name, ps in self.study.lists.items()
                                   if not {p.object_id for p in ps} & train],
                    "indices": written, "stability": stability,

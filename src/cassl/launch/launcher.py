@@ -158,7 +158,8 @@ class Launcher:
         with (self.run_dir / RESPAWNS).open("a") as log:
             log.write(f"{time.time():.3f} {child.spec.name} {code}\n")
         child.restart_at = child.crashes[-1] + child.spec.respawn_delay
-        self._say(f"{child.spec.name} exited with code {code} (crashed); restarting it in {child.spec.respawn_delay:g} s "
+        self._say(f"{child.spec.name} exited with code {code} (crashed); restarting it in "
+                  f"{child.spec.respawn_delay:g} s "
                   f"(crash {len(child.crashes)} of at most {RESPAWN_LIMIT} in {RESPAWN_WINDOW / 60:g} min)")
         return True
 

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-
 GAIN_STRIDE = 4  # px: the lighting gain is fitted on every 4th row and column
 
 

@@ -103,8 +103,8 @@ def replicate_sections(s: dict, r: dict, figures: Sequence[str]) -> list[str]:
     if r["stages"]:
         sets = [k for k in next(iter(r["stages"].values()))[0] if k != "stage"]
         head = ["method", *[f"CL{k}" for k in range(7)]]
-        rows = [[f"{m} (Set {k})", *[f"{100 * row[k]['rate']:.0f}" for row in rows_]] for m, rows_ in r["stages"].items()
-                for k in sets]
+        rows = [[f"{m} (Set {k})", *[f"{100 * row[k]['rate']:.0f}" for row in rows_]]
+                for m, rows_ in r["stages"].items() for k in sets]
         n = {k: next(iter(r["stages"].values()))[0][k]["trials"] for k in sets}
         out.append(f"### After each stage (Fig. 6 analogue), seed {seed}\n\n" + table(head, rows) +
                    f"\n\nSuccess in % on the first {', '.join(f'{v} placements of Set {k}' for k, v in n.items())} "

@@ -87,8 +87,8 @@ def replicate_summary(r: dict, methods: list[str], sets: list[str], novel: list[
     return {
         "seed": r["seed"], "batch": _rate(r["batch"]["success"]), "sensitivity_source": r["sensitivity_source"],
         "indices": _indices(r["indices"]), "stability": r.get("stability"),
-        "orders": {m: {"order": r["methods"][m]["order"], "steps": (r["methods"][m]["curriculum"] or {}).get("steps", [])}
-                   for m in methods},
+        "orders": {m: {"order": r["methods"][m]["order"],
+                       "steps": (r["methods"][m]["curriculum"] or {}).get("steps", [])} for m in methods},
         "models": rows, "stages": stage_rows(r, methods),
         "learning": {m: learning_points(r["methods"][m]["steps"]) for m in methods},
         "timing": r.get("timing", {}),
