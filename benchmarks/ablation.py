@@ -36,6 +36,7 @@ from cassl.experiment.profile import load_profile
 from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import closed_bags, read_run_folder
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
+from cassl.robot.codes import Phase
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.checkpoints import load_checkpoint, save_checkpoint
 from cassl_learner.datasets import TrialRecord, build_dataset
@@ -43,7 +44,6 @@ from cassl_learner.inference import infer
 from cassl_learner.training import TrainConfig, split_by_object, train_stage
 
 PROFILE = "ablation"
-PHASE_EVALUATION = 3
 BATCH_TRIALS = 560  # the study profile's batch, the first 560 rows of the ablation profile's design
 
 
@@ -124,7 +124,7 @@ def evaluate(checkpoint: Path, run_dir: Path, robots: int, run: bool) -> list[Tr
                "--robots", str(robots), "--run-dir", str(run_dir)]
         with open(run_dir.parent / f"{run_dir.name}.log", "a") as log:
             subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, check=True)
-    records = [r for r in load_trials(closed_bags(run_dir / "bags", [])) if r.phase == PHASE_EVALUATION]
+    records = [r for r in load_trials(closed_bags(run_dir / "bags", [])) if r.phase == Phase.EVALUATION]
     return sorted(records, key=lambda r: r.trial_id)
 
 
@@ -145,7 +145,7 @@ def offline_choices(checkpoint: Path, records: list[TrialRecord], n_patches: int
 
 
 def policy_ms(run_dir: Path) -> float:
-    times = [t.times["policy"] for t in read_run_folder(run_dir).trials if t.phase == PHASE_EVALUATION]
+    times = [t.times["policy"] for t in read_run_folder(run_dir).trials if t.phase == Phase.EVALUATION]
     return round(1000 * float(np.median(times)), 1)
 
 
@@ -174,7 +174,7 @@ def main() -> None:
     torch.set_num_threads(2)
 
     profile = load_profile(PROFILE)
-    batch = sorted((r for r in load_trials(args.batch) if r.phase != PHASE_EVALUATION and r.stage == 0),
+    batch = sorted((r for r in load_trials(args.batch) if r.phase != Phase.EVALUATION and r.stage == 0),
                    key=lambda r: r.trial_id)
     order = list(dict.fromkeys(n for name in names for n in (*against_chain(name), name)))
     results: dict[str, dict] = {}

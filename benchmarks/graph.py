@@ -32,7 +32,8 @@ import numpy as np
 
 from cassl.orchestrator.bags import closed_bags
 from cassl.report.run_folder import Trial, read_trials
-from cassl.report.summary import OUTCOME_SUCCESS, outcome_name
+from cassl.report.summary import outcome_name
+from cassl.robot.codes import Outcome
 
 STARTED = re.compile(r"\[launch\] started (\w+) \((\w+)\), pid (\d+)")
 DONE = re.compile(r"\((\d+)/(\d+) in all\)")
@@ -106,7 +107,7 @@ def summarise(trials: list[Trial], cpu: dict[str, float], kinds: dict[str, str],
         "trials_per_min_overall": round(60.0 * (len(trials) - 1) / float(times[-1] - times[0]), 1)
         if len(trials) > 1 else 0.0,
         "robots": len({t.robot for t in trials}),
-        "success_rate": round(sum(t.outcome == OUTCOME_SUCCESS for t in trials) / len(trials), 3),
+        "success_rate": round(sum(t.outcome == Outcome.SUCCESS for t in trials) / len(trials), 3),
         "outcomes": dict(outcomes.most_common()),
         "mean_trial_s": round(mean["total"], 3),
         "step_s": {k: round(v, 3) for k, v in steps.items()},

@@ -35,11 +35,11 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 from scipy.stats import binomtest  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
-from cassl.experiment.plan import SENSITIVITY  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.report.stats import rate_with_interval  # noqa: E402
 from cassl.report.summary import outcome_name  # noqa: E402
 from cassl.robot import grasp_pose  # noqa: E402
+from cassl.robot.codes import Phase  # noqa: E402
 from cassl.robot.workcell import TABLE_HEIGHT  # noqa: E402
 from cassl_learner.datasets import TRIALS_TOPIC  # noqa: E402
 from cassl_sim import calibration, objects, trial  # noqa: E402
@@ -53,7 +53,7 @@ def graph_trials(run_dir: Path) -> list:
         connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
         decoded = (reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections))
         msgs = {m.trial_id: m for m in decoded}
-    return [msgs[k] for k in sorted(msgs) if msgs[k].phase == SENSITIVITY]
+    return [msgs[k] for k in sorted(msgs) if msgs[k].phase == Phase.SENSITIVITY]
 
 
 def replay(world: SimWorld, msg, how: str) -> tuple[str, dict]:

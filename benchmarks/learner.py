@@ -1,6 +1,6 @@
 """Learner benchmark: 150-patch inference latency and training throughput per trunk, printed as JSON.
 
-Each trunk runs at its default input size (network.DEFAULT_INPUT) on the CPU, and on CUDA when
+Each trunk runs at its default input size (network.TRUNKS) on the CPU, and on CUDA when
 available. Inference: `infer` on a 640x480 image (patch sampling, cropping, resizing, one batched
 forward pass); the forward pass alone is reported too. Training: Adam steps on the Eqn. 3 loss,
 batch 64. Usage: python benchmarks/learner.py [--threads N] [--trunks compact,alexnet,...]
@@ -18,7 +18,7 @@ import torch
 
 from cassl_learner.controls import BINS
 from cassl_learner.inference import N_PATCHES, infer, predict
-from cassl_learner.network import DEFAULT_INPUT, NetworkConfig, PolicyNet, grasp_loss
+from cassl_learner.network import TRUNKS, NetworkConfig, PolicyNet, grasp_loss
 
 BATCH = 64
 
@@ -41,7 +41,7 @@ def _median_seconds(fn, reps: int, device: str) -> float:
 
 
 def bench(trunk: str, device: str, reps: int) -> dict:
-    size = DEFAULT_INPUT[trunk]
+    size = TRUNKS[trunk].input_size
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
     model = PolicyNet(NetworkConfig(trunk=trunk, input_size=size)).to(device)
@@ -74,7 +74,7 @@ def bench(trunk: str, device: str, reps: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
-    parser.add_argument("--trunks", default=",".join(DEFAULT_INPUT), help="comma-separated trunks")
+    parser.add_argument("--trunks", default=",".join(TRUNKS), help="comma-separated trunks")
     parser.add_argument("--reps", type=int, default=5, help="timed repetitions (median reported)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)

@@ -65,6 +65,16 @@ BINS: tuple[int, ...] = tuple(c.bins for c in CONTROLS)
 K = len(CONTROLS)
 
 
+def message_fields(values) -> dict[str, float | int]:
+    """GraspControls' fields of control values, by name (mode as an integer)."""
+    return {c.name: int(round(float(v))) if c.discrete else float(v) for c, v in zip(CONTROLS, values)}
+
+
+def values_of(message) -> np.ndarray:
+    """Control values of a GraspControls message (rclpy's or rosbags'), in control order."""
+    return np.array([float(getattr(message, name)) for name in NAMES])
+
+
 def index_of(name: str) -> int:
     """Position of a control by name, with a clear error for unknown names."""
     try:

@@ -20,16 +20,13 @@ from rosbags.typesys.store import Typestore
 
 from cassl.bag.typestore import cassl_typestore
 from cassl.image_conversion import from_image_msg
+from cassl.robot.codes import LABELLED
 
-from .controls import K, check_values, values_to_bins
+from .controls import K, check_values, values_of, values_to_bins
 from .patches import Box, extract_patch, patch_side
 
 TRIALS_TOPIC = "/cassl/trials"
 BIN_NONE = -1
-OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION, OUTCOME_UNREACHABLE = 0, 1, 2, 3, 4
-LABELLED_OUTCOMES = frozenset(
-    {OUTCOME_SUCCESS, OUTCOME_MISSED, OUTCOME_SLIPPED, OUTCOME_COLLISION, OUTCOME_UNREACHABLE}
-)
 
 
 class DatasetError(ValueError):
@@ -88,7 +85,7 @@ class TrialRecord:
 
     @property
     def labelled(self) -> bool:
-        return self.outcome in LABELLED_OUTCOMES
+        return self.outcome in LABELLED
 
     def same_as(self, other: "TrialRecord") -> bool:
         """Field-by-field equality, arrays included."""
@@ -107,7 +104,7 @@ def yaw_of(q) -> float:
 def record_from_message(msg) -> TrialRecord:
     """TrialRecord from anything with GraspTrial's fields (an rclpy message or a rosbags-decoded one)."""
     c = msg.controls
-    values = np.array([c.theta, c.alpha, c.beta, c.height, c.mode, c.force], dtype=float)
+    values = values_of(c)
     where = f"trial {msg.session}/{msg.trial_id}"
     try:
         check_values(values)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import io
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import torch
@@ -21,8 +21,6 @@ from torch.nn import functional as F
 
 from .controls import BINS
 
-DEFAULT_INPUT = {"alexnet": 224, "compact": 64, "efficientnet_lite0": 112}
-PRETRAINED = ("efficientnet_lite0",)
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
@@ -41,10 +39,11 @@ class NetworkConfig:
     patch_px: int = 0  # patches of this side in image pixels, keeping the object's apparent size; 0: the box's side
 
     def __post_init__(self) -> None:
-        if self.trunk not in DEFAULT_INPUT:
-            raise ValueError(f"unknown trunk {self.trunk!r}; trunks are {', '.join(DEFAULT_INPUT)}")
-        if self.frozen and self.trunk not in PRETRAINED:
-            raise ValueError(f"only a pretrained trunk ({', '.join(PRETRAINED)}) can be frozen, not {self.trunk!r}")
+        if self.trunk not in TRUNKS:
+            raise ValueError(f"unknown trunk {self.trunk!r}; trunks are {', '.join(TRUNKS)}")
+        if self.frozen and not TRUNKS[self.trunk].pretrained:
+            pretrained = ", ".join(n for n, t in TRUNKS.items() if t.pretrained)
+            raise ValueError(f"only a pretrained trunk ({pretrained}) can be frozen, not {self.trunk!r}")
         if self.patch_px < 0:
             raise ValueError(f"patch_px must be 0 (the box's side) or a side in pixels, got {self.patch_px}")
         if self.input_size < 32:
@@ -65,7 +64,7 @@ class NetworkConfig:
         return cls(**{**d, "bins": tuple(d["bins"])})
 
 
-def alexnet_trunk() -> tuple[nn.Module, int]:
+def alexnet_trunk(pretrained: bool = False) -> tuple[nn.Module, int]:
     """AlexNet conv1-5 (96/256/384/384/256) pooled to 6x6, fc6 9216 -> 4096."""
     layers = nn.Sequential(
         nn.Conv2d(3, 96, 11, stride=4, padding=2), nn.ReLU(inplace=True), nn.MaxPool2d(3, 2),
@@ -79,7 +78,7 @@ def alexnet_trunk() -> tuple[nn.Module, int]:
     return layers, 4096
 
 
-def compact_trunk() -> tuple[nn.Module, int]:
+def compact_trunk(pretrained: bool = False) -> tuple[nn.Module, int]:
     """A 5x5 stride-2 stem + pool, three 3x3 conv blocks (64/128/128) with batch norm, global average
     pool, fc6 128 -> 256. At 64 px the spatial sizes are 32, 16, 8, 4, 2."""
     def block(cin: int, cout: int) -> list[nn.Module]:
@@ -119,18 +118,30 @@ def efficientnet_trunk(pretrained: bool) -> tuple[nn.Module, int]:
     return nn.Sequential(_EfficientNetFeatures(pretrained), nn.Linear(1280, 512), nn.ReLU(inplace=True)), 512
 
 
+@dataclass(frozen=True)
+class Trunk:
+    """A trunk: build(pretrained) -> (module ending in fc6, its width), its default input side [px], and
+    whether it ships ImageNet weights (only those can be frozen)."""
+
+    build: Callable[[bool], tuple[nn.Module, int]]
+    input_size: int
+    pretrained: bool = False
+
+
+TRUNKS: dict[str, Trunk] = {  # name -> trunk; a new trunk is one entry
+    "alexnet": Trunk(alexnet_trunk, 224),
+    "compact": Trunk(compact_trunk, 64),
+    "efficientnet_lite0": Trunk(efficientnet_trunk, 112, pretrained=True),
+}
+
+
 class PolicyNet(nn.Module):
     """Trunk + fc6 shared; per control fc7 (ReLU, dropout) and fc8 (one logit per bin)."""
 
     def __init__(self, config: NetworkConfig, pretrained: bool = True) -> None:
         super().__init__()
         self.config = config
-        if config.trunk == "alexnet":
-            self.trunk, width = alexnet_trunk()
-        elif config.trunk == "compact":
-            self.trunk, width = compact_trunk()
-        else:
-            self.trunk, width = efficientnet_trunk(pretrained)
+        self.trunk, width = TRUNKS[config.trunk].build(pretrained)
         self.fc6_dropout = nn.Dropout(config.dropout)
         self.heads = nn.ModuleList(
             nn.Sequential(nn.Linear(width, config.fc7), nn.ReLU(inplace=True), nn.Dropout(config.dropout),

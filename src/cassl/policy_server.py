@@ -14,6 +14,7 @@ from rclpy.node import Node
 from cassl.errors import ConfigError
 from cassl.policy.service_core import PolicyCore, PolicyRequestError
 from cassl_learner.checkpoints import CheckpointError
+from cassl_learner.controls import message_fields
 from cassl_msgs.msg import GraspControls
 from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 
@@ -51,9 +52,7 @@ class PolicyServerNode(Node):
             response.success, response.message = False, str(e)
             self.get_logger().warning(f"rejected request: {e}")
             return response
-        v = answer.values
-        response.controls = GraspControls(theta=float(v[0]), alpha=float(v[1]), beta=float(v[2]), height=float(v[3]),
-                                          mode=int(v[4]), force=float(v[5]), bins=[int(b) for b in answer.bins])
+        response.controls = GraspControls(**message_fields(answer.values), bins=[int(b) for b in answer.bins])
         response.sampling_rules = [int(r) for r in answer.rules]
         response.patch_x, response.patch_y = answer.patch
         response.probabilities = answer.probabilities.tolist()

@@ -10,8 +10,9 @@ import pytest
 from synthetic_executor import Killed, SyntheticExecutor
 
 from cassl.experiment.algorithm import Algorithm1
-from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan
+from cassl.experiment.plan import experiment_plan
 from cassl.experiment.profile import load_profile
+from cassl.robot.codes import Phase
 from cassl_learner import samplers
 from cassl_learner.checkpoints import load_checkpoint
 
@@ -34,10 +35,10 @@ def test_plan_is_fixed_by_the_profile(profile):
     plan = experiment_plan(profile, lambda: SPLITS)
     assert plan == experiment_plan(profile, lambda: SPLITS)
     assert [t.trial_id for t in plan] == list(range(len(plan)))
-    sens = [t for t in plan if t.phase == SENSITIVITY]
+    sens = [t for t in plan if t.phase == Phase.SENSITIVITY]
     assert [t.design_row for t in sens] == list(range(14 * profile.sobol_n))
-    assert [sum(t.phase == CURRICULUM and t.stage == k for t in plan) for k in range(1, 7)] == [6] * 6
-    evaluation = [t for t in plan if t.phase == EVALUATION]
+    assert [sum(t.phase == Phase.CURRICULUM and t.stage == k for t in plan) for k in range(1, 7)] == [6] * 6
+    evaluation = [t for t in plan if t.phase == Phase.EVALUATION]
     assert {t.stage for t in evaluation} == {0, 6} and {t.object_id for t in evaluation} == {"b0", "b1"}
     assert len({t.seed for t in plan}) == len(plan)
 

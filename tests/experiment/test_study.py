@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 from synthetic_executor import Killed, SyntheticExecutor
 
-from cassl.experiment.methods import METHODS, PHASE_BASELINE, RANDOM_CURRICULA, STAGED_SPLIT, method_steps
+from cassl.experiment.methods import METHODS, RANDOM_CURRICULA, STAGED_SPLIT, method_steps
 from cassl.experiment.placements import evaluation_placements
-from cassl.experiment.plan import CURRICULUM, EVALUATION, experiment_plan
+from cassl.experiment.plan import experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study, session_name
+from cassl.robot.codes import Phase
 from cassl_learner.checkpoints import load_checkpoint
 from cassl_learner.controls import NAMES
 from cassl_learner.curriculum import fixed_order, importance_first
@@ -37,7 +38,7 @@ def study(profile, folder, executor, methods=METHODS, seeds=(0,), done=None):
 
 
 def budget(profile):
-    return [t for t in experiment_plan(profile, lambda: SPLITS, eval_stages=()) if t.phase == CURRICULUM]
+    return [t for t in experiment_plan(profile, lambda: SPLITS, eval_stages=()) if t.phase == Phase.CURRICULUM]
 
 
 def test_methods_split_the_same_budget_into_their_steps(profile):
@@ -49,7 +50,7 @@ def test_methods_split_the_same_budget_into_their_steps(profile):
     assert [t for s in cassl for t in s.trials] == trials
     (explore,) = method_steps("random_exploration", trials, None, 0.15)
     assert explore.from_scratch and explore.sampling.mode == "random" and len(explore.trials) == len(trials)
-    assert {t.phase for t in explore.trials} == {PHASE_BASELINE} and [t.seed for t in explore.trials] == [
+    assert {t.phase for t in explore.trials} == {Phase.BASELINE} and [t.seed for t in explore.trials] == [
         t.seed for t in trials]
     staged = method_steps("staged", trials, None, 0.2)
     assert [len(s.trials) for s in staged] == [round(36 * STAGED_SPLIT), 36 - round(36 * STAGED_SPLIT)] == [32, 4]
@@ -95,7 +96,7 @@ def test_a_study_runs_every_method_on_the_same_placements(profile, tmp_path):
     assert len(results["methods"]["cassl"]["models"]["M3"]["sets"]["A"]["index"]) == 2  # the stage prefix
     # the greedy evaluation trials of every model use the placement's own seed: identical trials, other models
     evaluated = [t for t in plan.final_evaluation(0)[1]]
-    assert {t.phase for t in evaluated} == {EVALUATION}
+    assert {t.phase for t in evaluated} == {Phase.EVALUATION}
     assert [t.seed for t in evaluated] == [p.seed for p in plan.full]
     # random exploration is trained from scratch; staged fine-tunes twice from M0
     scratch = load_checkpoint(tmp_path / "seed_0" / "random_exploration" / "checkpoints" / "stage_1.pt")

@@ -8,8 +8,8 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from cassl.bag.typestore import cassl_typestore
+from cassl.robot.codes import LABELLED
 from cassl_learner.datasets import (
-    LABELLED_OUTCOMES,
     TRIALS_TOPIC,
     DatasetError,
     TrialDataset,
@@ -127,7 +127,7 @@ def test_design_outcomes_mark_unlabelled_rows():
     with pytest.raises(DatasetError, match="design row 1 has more than one trial"):
         design_outcomes(records + records[1:2], 6)
     codes = {k: int(v) for k, v in re.findall(r"uint8 OUTCOME_(\w+)=(\d+)", MSG.read_text())}
-    assert LABELLED_OUTCOMES == {codes[k] for k in ("SUCCESS", "MISSED", "SLIPPED", "COLLISION", "UNREACHABLE")}
+    assert LABELLED == {codes[k] for k in ("SUCCESS", "MISSED", "SLIPPED", "COLLISION", "UNREACHABLE")}
 
 
 def test_unreachable_trials_are_labelled_failures():

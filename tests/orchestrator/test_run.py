@@ -29,12 +29,13 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.experiment.objects import object_splits  # noqa: E402
-from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, experiment_plan  # noqa: E402
+from cassl.experiment.plan import experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.study import Study, session_name  # noqa: E402
 from cassl.launch.faults import FaultInjector  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
+from cassl.robot.codes import Phase  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
 from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
 
@@ -146,7 +147,7 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
     done = int(re.search(r"(\d+) already in the bags", second).group(1))
     profile = load_profile("smoke")
     plan = experiment_plan(profile, object_splits)
-    stage2 = [t.trial_id for t in plan if t.phase == CURRICULUM and t.stage == 2]
+    stage2 = [t.trial_id for t in plan if t.phase == Phase.CURRICULUM and t.stage == 2]
     # killed inside stage 2 (its first trial was done, though its record may not have reached the disk)
     assert stage2[0] <= done <= stage2[-1]
     ids = _trial_ids(closed_bags(run_dir / "bags"))
@@ -186,7 +187,8 @@ def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_pa
         lock.close()
     assert done.returncode == 0, done.stdout[-3000:]
     profile = load_profile("smoke")
-    expected = [t.trial_id for t in experiment_plan(profile, object_splits, eval_stages=(6,)) if t.phase == EVALUATION]
+    plan = experiment_plan(profile, object_splits, eval_stages=(6,))
+    expected = [t.trial_id for t in plan if t.phase == Phase.EVALUATION]
     assert _trial_ids(closed_bags(out / "bags")) == expected  # Set B: 10 objects x 1 trial, greedy with M6
     evaluation = json.loads((out / "evaluation.json").read_text())
     assert set(evaluation) == {"M6"} and evaluation["M6"]["B"]["trials"] == len(expected)
@@ -261,8 +263,8 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     keys = Counter((m.session, m.trial_id) for m in records)
     assert max(keys.values()) == 1
     assert Counter(s for s, _ in keys) == {session_name(0, u): plan.trials(u) for u in ("batch", "cassl")}
-    undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == SENSITIVITY}
-    batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == SENSITIVITY]
+    undisturbed = {m.trial_id: m for m in _records(closed_bags(run_dir / "bags")) if m.phase == Phase.SENSITIVITY}
+    batch = [m for m in records if m.session == session_name(0, "batch") and m.phase == Phase.SENSITIVITY]
     assert len(batch) == len(undisturbed)
     assert {m.robot for m in batch} == {"/robot_0", "/robot_1"} and {m.robot for m in undisturbed.values()} == {""}
     differ = {(m.trial_id, m.robot): _differences(m, undisturbed[m.trial_id]) for m in batch

@@ -19,13 +19,14 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.experiment.objects import object_splits  # noqa: E402
-from cassl.experiment.plan import SENSITIVITY, experiment_plan  # noqa: E402
+from cassl.experiment.plan import experiment_plan  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.launch import tls  # noqa: E402
 from cassl.launch.graph import load_graph  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.launch.netns import NetnsHosts, available  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
+from cassl.robot.codes import Phase  # noqa: E402
 from cassl.ros_env import HostLink, claim_domain_id, ros_environment  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -76,7 +77,8 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
     assert robot_code == 0, (tmp_path / "robot.log").read_text()[-3000:]
     assert "nodes recorder, perception, planner, policy_server, orchestrator on 10.231." in learner.stdout
     assert "[sim_world]" not in learner.stdout and "started sim_world" in (tmp_path / "robot.log").read_text()
-    plan = [t for t in experiment_plan(load_profile(tmp_path / "split.yaml"), object_splits) if t.phase == SENSITIVITY]
+    plan = [t for t in experiment_plan(load_profile(tmp_path / "split.yaml"), object_splits)
+            if t.phase == Phase.SENSITIVITY]
     with AnyReader(closed_bags(tmp_path / "learner" / "bags"), default_typestore=cassl_typestore()) as reader:
         connections = [c for c in reader.connections if c.topic == "/cassl/trials"]
         records = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]

@@ -5,13 +5,11 @@ import numpy as np
 import pytest
 from policy_helpers import BOX, SCENE, make_request
 
-from cassl.policy import service_core
 from cassl.policy.service_core import PolicyCore, PolicyRequestError, stage_order
 from cassl_learner import samplers
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.controls import BINS, CONTROLS, NAMES
 from cassl_learner.inference import infer
-from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 
 Req = GetGraspPolicy.Request
@@ -22,14 +20,6 @@ def core(checkpoints):
     core = PolicyCore(n_patches=30)
     core.load(checkpoints[0])
     return core
-
-
-def test_mode_and_rule_codes_match_the_interfaces():
-    assert (service_core.MODE_GREEDY, service_core.MODE_EPSILON_GREEDY, service_core.MODE_CASSL_STAGE,
-            service_core.MODE_RANDOM) == (Req.MODE_GREEDY, Req.MODE_EPSILON_GREEDY, Req.MODE_CASSL_STAGE,
-                                          Req.MODE_RANDOM)
-    for rule in samplers.Rule:
-        assert getattr(GraspTrial, f"RULE_{rule.name}") == rule.value
 
 
 def test_greedy_is_the_learner_choice_on_the_best_patch(core, checkpoints):
@@ -86,8 +76,8 @@ def test_random_needs_no_model():
     (make_request(encoding="bgr8"), "bad image: expected a rgb8 image, got 'bgr8'"),
     (make_request(box=(60, 40, 0, 10)), "bounding box (60, 40, 0, 10) (x, y, w, h) is empty"),
     (make_request(box=(150, 40, 20, 20)), "bounding box (150, 40, 20, 20) (x, y, w, h) is outside the 160x120 image"),
-    (make_request(mode=7), "unknown mode 7; modes are 0 (greedy), 1 (epsilon-greedy), 2 (cassl-stage), 3 (random)"),
-    (make_request(Req.MODE_CASSL_STAGE, stage_dimension="gamma"), "cassl-stage: unknown control 'gamma'"),
+    (make_request(mode=7), "unknown mode 7; modes are 0 (greedy), 1 (epsilon_greedy), 2 (cassl_stage), 3 (random)"),
+    (make_request(Req.MODE_CASSL_STAGE, stage_dimension="gamma"), "cassl_stage: unknown control 'gamma'"),
     (make_request(Req.MODE_CASSL_STAGE, stage_dimension="mode", learned_dimensions=["mode"]), "repeat a control"),
     (make_request(Req.MODE_EPSILON_GREEDY, epsilon=math.nan), "epsilon must be a number in [0, 1], got nan"),
     (make_request(Req.MODE_EPSILON_GREEDY, epsilon=1.5), "epsilon must be a number in [0, 1], got 1.5"),

@@ -1,6 +1,6 @@
 """Sensitivity indices and curriculum from the trial records in bags: `cassl analyze BAGS... [--out FILE]`.
 
-Takes the trials of phase PHASE_SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
+Takes the trials of phase Phase.SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
 puts their outcomes in design order (not labelled or missing rows count as NaN: their base samples are
 dropped), runs SALib's Sobol analysis (S1, ST, S2 with 95% bootstrap half-widths) and ranks the controls
 by Eqn. 2. With --source surrogate (--surrogate) it also fits a logistic surrogate to the same trials,
@@ -29,6 +29,7 @@ import yaml
 
 from cassl.bag.trials import load_trials
 from cassl.errors import ConfigError
+from cassl.robot.codes import Phase
 from cassl_learner.controls import NAMES
 
 if TYPE_CHECKING:  # the learner (torch, SALib) is imported when a command runs, not when the CLI starts
@@ -38,7 +39,6 @@ if TYPE_CHECKING:  # the learner (torch, SALib) is imported when a command runs,
     from cassl_learner.design import Design
     from cassl_learner.sensitivity import Indices
 
-PHASE_SENSITIVITY = 0  # GraspTrial.PHASE_SENSITIVITY
 SOURCES = ("trials", "surrogate")
 RUN_PARAMS = Path("params") / "orchestrator.yaml"  # written by the launcher into the run folder
 
@@ -101,11 +101,11 @@ def run_settings(bags: list[Path], session: str | None = None) -> RunSettings | 
 
 def sensitivity_trials(records: list[TrialRecord], session: str | None) -> list[TrialRecord]:
     """The design-point trials of the sensitivity batch, of one session."""
-    trials = [r for r in records if r.phase == PHASE_SENSITIVITY and r.design_row >= 0]
+    trials = [r for r in records if r.phase == Phase.SENSITIVITY and r.design_row >= 0]
     if session is not None:
         trials = [r for r in trials if r.session == session]
     if not trials:
-        raise ConfigError("no sensitivity trials (phase PHASE_SENSITIVITY with a design row) in the bags"
+        raise ConfigError("no sensitivity trials (phase Phase.SENSITIVITY with a design row) in the bags"
                           + (f" for session {session!r}" if session is not None else ""))
     sessions = sorted({r.session for r in trials})
     if len(sessions) > 1:

@@ -1,6 +1,6 @@
 """Train a policy checkpoint on the trial records in bags: `cassl train BAGS... --out model.pt`.
 
-Trains on every labelled trial of /cassl/trials except evaluation trials (phase PHASE_EVALUATION), of
+Trains on every labelled trial of /cassl/trials except evaluation trials (phase Phase.EVALUATION), of
 stages 0..K (--stage K; default: the highest stage in the bags), with the newest stage's trials drawn
 2.5x as often as older ones (paper section IV). --init fine-tunes a previous checkpoint (its network is
 kept); otherwise a new network (--trunk, --input-size) starts from scratch. Validation is split by
@@ -15,8 +15,8 @@ from pathlib import Path
 
 from cassl.bag.trials import load_trials
 from cassl.errors import ConfigError
+from cassl.robot.codes import Phase
 
-PHASE_EVALUATION = 3  # GraspTrial.PHASE_EVALUATION
 TRUNKS = ("compact", "alexnet", "efficientnet_lite0")
 
 
@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_checkpoint
     from cassl_learner.curriculum import fixed_order
     from cassl_learner.datasets import DatasetError, build_dataset
-    from cassl_learner.network import DEFAULT_INPUT, NetworkConfig
+    from cassl_learner.network import TRUNKS, NetworkConfig
     from cassl_learner.training import TrainConfig, train_stage
 
     if args.epochs < 1 or args.batch_size < 2 or not args.lr > 0:
@@ -55,13 +55,13 @@ def run(args: argparse.Namespace) -> int:
                                   "leave out --trunk and --input-size or give the same")
         else:
             trunk = args.trunk or "compact"
-            network = NetworkConfig(trunk, args.input_size or DEFAULT_INPUT[trunk])
+            network = NetworkConfig(trunk, args.input_size or TRUNKS[trunk].input_size)
         if args.order:
             order = fixed_order(args.order.split(",")).order
     except ValueError as e:  # CheckpointError, a bad network or order
         raise ConfigError(str(e)) from None
 
-    records = [r for r in load_trials(args.bags) if r.phase != PHASE_EVALUATION]
+    records = [r for r in load_trials(args.bags) if r.phase != Phase.EVALUATION]
     if not records:
         raise ConfigError("no training trials (only evaluation trials, or none) in the bags")
     stage = max(r.stage for r in records) if args.stage is None else args.stage

@@ -22,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl.experiment.plan import CURRICULUM, EVALUATION, SENSITIVITY, PlannedTrial
+from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.profile import Profile
 from cassl.experiment.steps import Progress, Sampling, Steps, TrialExecutor
+from cassl.robot.codes import Phase
 from cassl_learner.curriculum import Curriculum, fixed_order, rank
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import Design, sobol_design
@@ -57,7 +58,7 @@ class Algorithm1:
             self.executor.use_model(self._checkpoint(k - 1))
             sampling = Sampling("cassl_stage", stage_dimension=control, learned=curriculum.order[:k - 1])
             data += self.steps.collect(f"stage {k} ({control})",
-                                       [t for t in self.plan if t.phase == CURRICULUM and t.stage == k],
+                                       [t for t in self.plan if t.phase == Phase.CURRICULUM and t.stage == k],
                                        lambda t: sampling)
             self.steps.train(self._checkpoint(k), k, data, self.profile.train, curriculum.order,
                              self._checkpoint(k - 1))
@@ -65,7 +66,7 @@ class Algorithm1:
 
     def collect_batch(self) -> list[TrialRecord]:
         """The plan's quasi-random batch (its Saltelli design rows), d0 of Algorithm 1."""
-        return self.steps.collect("sensitivity", [t for t in self.plan if t.phase == SENSITIVITY],
+        return self.steps.collect("sensitivity", [t for t in self.plan if t.phase == Phase.SENSITIVITY],
                                   lambda t: Sampling("quasi_random", values=self.design.values[t.design_row]))
 
     @cached_property
@@ -87,12 +88,12 @@ class Algorithm1:
         return self.run_dir / "checkpoints" / f"stage_{stage}.pt"
 
     def _evaluated_stages(self) -> list[int]:
-        return sorted({t.stage for t in self.plan if t.phase == EVALUATION})
+        return sorted({t.stage for t in self.plan if t.phase == Phase.EVALUATION})
 
     def evaluate(self, checkpoints: dict[int, Path]) -> dict:
         """The plan's evaluation trials of each model stage, greedy with checkpoints[stage]; in evaluation.json."""
         results: dict = {}
-        trials = [t for t in self.plan if t.phase == EVALUATION]
+        trials = [t for t in self.plan if t.phase == Phase.EVALUATION]
         for stage in self._evaluated_stages():
             self.executor.use_model(checkpoints[stage])
             mine = [t for t in trials if t.stage == stage]

@@ -20,24 +20,21 @@ steps), so the methods differ only in how they choose controls and train:
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.experiment.plan import CURRICULUM, PlannedTrial
+from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
+from cassl.robot.codes import Phase
 from cassl_learner.curriculum import Curriculum, fixed_order, importance_first, rank
 from cassl_learner.sensitivity import Indices
 
-PHASE_BASELINE = 2  # GraspTrial.PHASE_BASELINE
 RANDOM_CURRICULA = {
     "random_curriculum_1": ("mode", "alpha", "theta", "beta", "force", "height"),
     "random_curriculum_2": ("beta", "force", "alpha", "height", "mode", "theta"),
 }
-CURRICULUM_METHODS = ("cassl", "cassl_surrogate", "importance_first", *RANDOM_CURRICULA)
-METHODS = ("cassl", "random_exploration", "staged", "random_curriculum_1", "random_curriculum_2",
-           "importance_first", "cassl_surrogate")
 STAGED_SPLIT = 2796 / (2796 + 350)  # the paper's on-policy batches
 
 
@@ -52,6 +49,42 @@ class Step:
     from_scratch: bool = False  # else fine-tuned from M_{stage-1}
 
 
+@dataclass(frozen=True)
+class Method:
+    """A study method: a curriculum method learns in the order `curriculum(indices, source)` gives (one
+    control per stage, the cassl stage policy); any other spends the budget in its own `steps(budget,
+    staged_epsilon)`."""
+
+    curriculum: Callable[[dict[str, Indices], str], Curriculum] | None = None
+    steps: Callable[[Sequence[PlannedTrial], float], list[Step]] | None = None
+
+
+def _other(source: str) -> str:
+    return "trials" if source == "surrogate" else "surrogate"
+
+
+def _random_exploration(budget: Sequence[PlannedTrial], staged_epsilon: float) -> list[Step]:
+    return [Step("random exploration", 1, _as_baseline(budget, 1), Sampling("random"), from_scratch=True)]
+
+
+def _staged(budget: Sequence[PlannedTrial], staged_epsilon: float) -> list[Step]:
+    first = int(np.round(len(budget) * STAGED_SPLIT))
+    return [Step(f"staged {k}", k, _as_baseline(part, k), Sampling("epsilon_greedy", epsilon=staged_epsilon))
+            for k, part in ((1, budget[:first]), (2, budget[first:]))]
+
+
+METHODS: dict[str, Method] = {  # name -> method; a new method is one entry
+    "cassl": Method(curriculum=lambda indices, source: rank(indices[source])),
+    "random_exploration": Method(steps=_random_exploration),
+    "staged": Method(steps=_staged),
+    **{name: Method(curriculum=lambda indices, source, order=order: fixed_order(order))
+       for name, order in RANDOM_CURRICULA.items()},
+    "importance_first": Method(curriculum=lambda indices, source: importance_first(indices[source])),
+    "cassl_surrogate": Method(curriculum=lambda indices, source: rank(indices[_other(source)])),
+}
+CURRICULUM_METHODS = tuple(name for name, m in METHODS.items() if m.curriculum is not None)
+
+
 def check_methods(names: Sequence[str]) -> tuple[str, ...]:
     """The names, checked: known and not repeated (ValueError with the known ones)."""
     unknown = [n for n in names if n not in METHODS]
@@ -62,15 +95,8 @@ def check_methods(names: Sequence[str]) -> tuple[str, ...]:
 
 def method_curriculum(method: str, indices: dict[str, Indices], source: str) -> Curriculum | None:
     """The order a curriculum method learns in (None for the others); `source` is the profile's ranking source."""
-    if method == "cassl":
-        return rank(indices[source])
-    if method == "cassl_surrogate":
-        return rank(indices["trials" if source == "surrogate" else "surrogate"])
-    if method == "importance_first":
-        return importance_first(indices[source])
-    if method in RANDOM_CURRICULA:
-        return fixed_order(RANDOM_CURRICULA[method])
-    return None
+    make = METHODS[method].curriculum
+    return None if make is None else make(indices, source)
 
 
 def method_steps(method: str, budget: Sequence[PlannedTrial], curriculum: Curriculum | None,
@@ -80,16 +106,12 @@ def method_steps(method: str, budget: Sequence[PlannedTrial], curriculum: Curric
         return [Step(f"stage {k} ({control})", k, tuple(t for t in budget if t.stage == k),
                      Sampling("cassl_stage", stage_dimension=control, learned=curriculum.order[:k - 1]))
                 for k, control in enumerate(curriculum.order, 1)]
-    if any(t.phase != CURRICULUM for t in budget):
+    if any(t.phase != Phase.CURRICULUM for t in budget):
         raise ValueError("the budget is the plan's curriculum trials")
-    if method == "random_exploration":
-        return [Step("random exploration", 1, _as_baseline(budget, 1), Sampling("random"), from_scratch=True)]
-    if method == "staged":
-        first = int(np.round(len(budget) * STAGED_SPLIT))
-        return [Step(f"staged {k}", k, _as_baseline(part, k), Sampling("epsilon_greedy", epsilon=staged_epsilon))
-                for k, part in ((1, budget[:first]), (2, budget[first:]))]
-    raise ValueError(f"unknown method '{method}'")
+    if method not in METHODS or METHODS[method].steps is None:
+        raise ValueError(f"unknown method '{method}'")
+    return METHODS[method].steps(budget, staged_epsilon)
 
 
 def _as_baseline(trials: Sequence[PlannedTrial], stage: int) -> tuple[PlannedTrial, ...]:
-    return tuple(dataclasses.replace(t, phase=PHASE_BASELINE, stage=stage) for t in trials)
+    return tuple(dataclasses.replace(t, phase=Phase.BASELINE, stage=stage) for t in trials)

@@ -13,8 +13,9 @@ import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
-from cassl.experiment.plan import COMPASS, EVALUATION, PlannedTrial
+from cassl.experiment.plan import COMPASS, PlannedTrial
 from cassl.experiment.profile import StudySettings
+from cassl.robot.codes import Phase
 
 
 @dataclass(frozen=True)
@@ -65,5 +66,5 @@ def stage_placements(study: StudySettings, lists: dict[str, list[Placement]]) ->
 
 def evaluation_trials(placements: Sequence[Placement], first_id: int, stage: int) -> list[PlannedTrial]:
     """Greedy evaluation trials of the model of `stage` on these placements, with ids from first_id."""
-    return [PlannedTrial(first_id + i, EVALUATION, stage, -1, p.object_id, p.seed, p.placement, p.eval_set)
+    return [PlannedTrial(first_id + i, Phase.EVALUATION, stage, -1, p.object_id, p.seed, p.placement, p.eval_set)
             for i, p in enumerate(placements)]

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from cassl.experiment.profile import Profile
+from cassl.robot.codes import Phase
 
-SENSITIVITY, CURRICULUM, EVALUATION = 0, 1, 3  # GraspTrial.PHASE_*
 COMPASS = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
 
 
@@ -57,14 +57,14 @@ def experiment_plan(profile: Profile, splits: Callable[[], dict[str, Sequence[st
                                  eval_set))
 
     for row in range(profile.sensitivity_trials):
-        add(SENSITIVITY, 0, row, train[int(rng.integers(len(train)))])
+        add(Phase.SENSITIVITY, 0, row, train[int(rng.integers(len(train)))])
     for stage in range(1, 7):
         for _ in range(profile.stage_trials):
-            add(CURRICULUM, stage, -1, train[int(rng.integers(len(train)))])
+            add(Phase.CURRICULUM, stage, -1, train[int(rng.integers(len(train)))])
     for model_stage in eval_stages:
         for e in profile.evaluation:
             for object_id in objects[e.split]:
                 for k in range(e.trials_per_object):
                     placement = COMPASS[k % len(COMPASS)] if e.placement == "canonical" else "random"
-                    add(EVALUATION, model_stage, -1, object_id, placement, e.name)
+                    add(Phase.EVALUATION, model_stage, -1, object_id, placement, e.name)
     return plan

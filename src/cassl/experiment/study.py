@@ -35,9 +35,10 @@ import numpy as np
 from cassl.experiment.algorithm import SURROGATE_N, batch_indices, write_curriculum, write_indices, write_json
 from cassl.experiment.methods import CURRICULUM_METHODS, METHODS, method_curriculum, method_steps
 from cassl.experiment.placements import Placement, evaluation_placements, evaluation_trials, stage_placements
-from cassl.experiment.plan import CURRICULUM, SENSITIVITY, PlannedTrial, experiment_plan
+from cassl.experiment.plan import PlannedTrial, experiment_plan
 from cassl.experiment.profile import Profile
 from cassl.experiment.steps import Sampling, Steps, TrialExecutor
+from cassl.robot.codes import Phase
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import sobol_design
@@ -96,8 +97,8 @@ def replicate_plan(profile: Profile, lists: dict[str, list[Placement]],
                    splits: Callable[[], dict[str, Sequence[str]]]) -> ReplicatePlan:
     plan = experiment_plan(profile, splits, eval_stages=())
     assert profile.study is not None
-    return ReplicatePlan(tuple(t for t in plan if t.phase == SENSITIVITY),
-                         tuple(t for t in plan if t.phase == CURRICULUM),
+    return ReplicatePlan(tuple(t for t in plan if t.phase == Phase.SENSITIVITY),
+                         tuple(t for t in plan if t.phase == Phase.CURRICULUM),
                          tuple(p for ps in lists.values() for p in ps), tuple(stage_placements(profile.study, lists)))
 
 

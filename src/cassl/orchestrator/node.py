@@ -28,7 +28,7 @@ from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
 from cassl.experiment.methods import check_methods
 from cassl.experiment.objects import object_splits
-from cassl.experiment.plan import EVALUATION, SENSITIVITY, PlannedTrial, experiment_plan
+from cassl.experiment.plan import PlannedTrial, experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
 from cassl.launch.launcher import RESPAWNS
@@ -38,6 +38,7 @@ from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.robot_client import JUDGES, Timeouts
 from cassl.orchestrator.robots import RobotPool
+from cassl.robot.codes import Phase
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_msgs.msg import GraspTrial
@@ -120,9 +121,9 @@ class OrchestratorNode(Node):
         if self.task == "experiment":
             return experiment_plan(self.profile, object_splits)
         if self.task == "collect":
-            return [t for t in experiment_plan(self.profile, object_splits) if t.phase == SENSITIVITY]
+            return [t for t in experiment_plan(self.profile, object_splits) if t.phase == Phase.SENSITIVITY]
         return [t for t in experiment_plan(self.profile, object_splits, eval_stages=(self.eval_stage,))
-                if t.phase == EVALUATION]
+                if t.phase == Phase.EVALUATION]
 
     def _work(self) -> None:
         try:

@@ -15,7 +15,7 @@ from cassl.experiment.steps import Sampling
 from cassl.image_conversion import from_image_msg, to_image_msg
 from cassl.ros_time import time_msg
 from cassl_learner import samplers
-from cassl_learner.controls import CONTROLS
+from cassl_learner.controls import CONTROLS, message_fields
 from cassl_msgs.msg import GraspControls, GraspTrial
 
 if TYPE_CHECKING:
@@ -63,9 +63,7 @@ def yaw_pose(x: float, y: float, yaw: float) -> Pose:
 
 
 def controls_msg(choice: samplers.Choice) -> GraspControls:
-    v = choice.values
-    return GraspControls(theta=float(v[0]), alpha=float(v[1]), beta=float(v[2]), height=float(v[3]),
-                         mode=int(round(v[4])), force=float(v[5]), bins=[int(b) for b in choice.bins])
+    return GraspControls(**message_fields(choice.values), bins=[int(b) for b in choice.bins])
 
 
 def trial_message(trial: PlannedTrial, sampling: Sampling, result: TrialResult, session: str, robot: str,

@@ -45,11 +45,13 @@ from cassl.orchestrator.trial import Decision, Moved, Seen
 from cassl.perception.geometry import Camera
 from cassl.robot import description as rd
 from cassl.robot.camera import Intrinsics
+from cassl.robot.codes import PolicyMode
 from cassl.robot.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES
 from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
 from cassl.robot.motion import LIFT_HEIGHT
 from cassl.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
+from cassl_learner.controls import values_of
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import DetectedObjects, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
@@ -59,9 +61,6 @@ from control_msgs.action import FollowJointTrajectory, GripperCommand
 from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status
 from robotiq_3f_interfaces.srv import ChangeGraspingMode
 
-_POLICY = GetGraspPolicy.Request
-POLICY_MODES = {"cassl_stage": _POLICY.MODE_CASSL_STAGE, "greedy": _POLICY.MODE_GREEDY,
-                "epsilon_greedy": _POLICY.MODE_EPSILON_GREEDY, "random": _POLICY.MODE_RANDOM}
 PLAN_OUTCOMES = {PlanArm.Request.RESULT_UNREACHABLE: GraspTrial.OUTCOME_UNREACHABLE,
                  PlanArm.Request.RESULT_GOAL_IN_COLLISION: GraspTrial.OUTCOME_COLLISION,
                  PlanArm.Request.RESULT_NO_PLAN: GraspTrial.OUTCOME_PLAN_FAILED,
@@ -120,7 +119,7 @@ def trajectory_of(msg: JointTrajectory) -> Trajectory:
 def decision_of(response: GetGraspPolicy.Response) -> Decision:
     c = response.controls
     choice = samplers.Choice(np.asarray(c.bins, dtype=np.int64),
-                             np.array([c.theta, c.alpha, c.beta, c.height, float(c.mode), c.force]),
+                             values_of(c),
                              np.asarray(response.sampling_rules, dtype=np.uint8))
     return Decision(choice, (response.patch_x, response.patch_y), response.model_id,
                     tuple(response.probabilities))
@@ -246,7 +245,8 @@ class RobotClient:
         return Seen(detections, rgb, depth_metres(depth))
 
     def choose(self, trial: PlannedTrial, sampling: Sampling, seen: Seen) -> Decision:
-        request = GetGraspPolicy.Request(image=seen.rgb, object=seen.target, mode=POLICY_MODES[sampling.mode],
+        mode = PolicyMode[sampling.mode.upper()]
+        request = GetGraspPolicy.Request(image=seen.rgb, object=seen.target, mode=int(mode),
                                          stage_dimension=sampling.stage_dimension,
                                          learned_dimensions=list(sampling.learned), epsilon=sampling.epsilon,
                                          seed=trial.seed)

@@ -17,16 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from cassl.image_conversion import from_image_msg
+from cassl.robot.codes import PolicyMode
 from cassl_learner import samplers
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.controls import NAMES, index_of
 from cassl_learner.inference import infer
 from cassl_learner.network import PolicyNet
 from cassl_learner.patches import Box, sample_centres
-
-MODE_GREEDY, MODE_EPSILON_GREEDY, MODE_CASSL_STAGE, MODE_RANDOM = 0, 1, 2, 3  # GetGraspPolicy.MODE_*
-MODES = {MODE_GREEDY: "greedy", MODE_EPSILON_GREEDY: "epsilon-greedy", MODE_CASSL_STAGE: "cassl-stage",
-         MODE_RANDOM: "random"}
 
 
 class PolicyRequestError(ValueError):
@@ -37,7 +34,7 @@ class PolicyRequestError(ValueError):
 class Answer:
     """What goes into a GetGraspPolicy response: bins (6,), values (6,), rules (6,) (GraspTrial.RULE_*),
     patch centre (x, y) in full-image pixels, the chosen patch's p_ij flattened in control order
-    (empty in MODE_RANDOM) and the id of the model that chose (empty in MODE_RANDOM)."""
+    (empty in PolicyMode.RANDOM) and the id of the model that chose (empty in PolicyMode.RANDOM)."""
 
     bins: np.ndarray
     values: np.ndarray
@@ -88,16 +85,16 @@ class PolicyCore:
         image, box = check_image_and_box(request)
         rng = np.random.default_rng(int(request.seed))
         mode = int(request.mode)
-        if mode == MODE_RANDOM:
+        if mode == PolicyMode.RANDOM:
             centre = sample_centres(box, 1, rng)[0]
             choice = samplers.random(rng)
             return Answer(choice.bins, choice.values, choice.rules, (int(centre[0]), int(centre[1])),
                           np.zeros(0, dtype=np.float32), "")
-        if mode not in MODES:
+        if mode not in set(PolicyMode):
             raise PolicyRequestError(f"unknown mode {mode}; modes are " +
-                                     ", ".join(f"{k} ({v})" for k, v in MODES.items()))
+                                     ", ".join(f"{m.value} ({m.label})" for m in PolicyMode))
         if self.model is None:
-            raise PolicyRequestError(f"mode {MODES[mode]} needs a model and none is loaded "
+            raise PolicyRequestError(f"mode {PolicyMode(mode).label} needs a model and none is loaded "
                                      "(set parameter 'checkpoint' or call /policy/load); only random works")
         sampler = self._sampler(request, mode)
         result = infer(self.model, image, box, rng, self.n_patches, self.patch_scale)
@@ -108,9 +105,9 @@ class PolicyCore:
 
     def _sampler(self, request, mode: int):
         """The sampler of a model mode, checked before any inference: (probs, rng) -> Choice."""
-        if mode == MODE_GREEDY:
+        if mode == PolicyMode.GREEDY:
             return lambda probs, rng: samplers.greedy(probs)
-        if mode == MODE_EPSILON_GREEDY:
+        if mode == PolicyMode.EPSILON_GREEDY:
             eps = float(request.epsilon)
             if not (math.isfinite(eps) and 0.0 <= eps <= 1.0):
                 raise PolicyRequestError(f"epsilon must be a number in [0, 1], got {eps}")
@@ -142,9 +139,9 @@ def stage_order(stage_dimension: str, learned: list[str]) -> tuple[tuple[str, ..
         for name in [stage_dimension, *learned]:
             index_of(name)
     except ValueError as e:
-        raise PolicyRequestError(f"cassl-stage: {e}") from None
+        raise PolicyRequestError(f"cassl_stage: {e}") from None
     if len(set(learned)) != len(learned) or stage_dimension in learned:
-        raise PolicyRequestError(f"cassl-stage: learned_dimensions {learned} repeat a control or hold "
+        raise PolicyRequestError(f"cassl_stage: learned_dimensions {learned} repeat a control or hold "
                                  f"the stage dimension {stage_dimension!r}")
     first = [*learned, stage_dimension]
     return tuple(first + [n for n in NAMES if n not in first]), len(first)

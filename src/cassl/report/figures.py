@@ -8,7 +8,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cassl.report.run_folder import Trial
-from cassl.report.summary import OUTCOME_SUCCESS, PHASE_CURRICULUM, PHASE_SENSITIVITY, outcome_name
+from cassl.report.summary import outcome_name
+from cassl.robot.codes import Outcome, Phase
 
 FIGURES = ("learning_curve.png", "outcomes.png", "sensitivity.png", "evaluation.png")
 DPI = 120
@@ -37,7 +38,7 @@ def stage_label(row: dict) -> str:
 
 def learning_curve(summary: dict, trials: list[Trial]) -> Figure | None:
     """Success rate over a trailing window and cumulatively, over the learning trials in trial order."""
-    learning = sorted((t for t in trials if t.phase in (PHASE_SENSITIVITY, PHASE_CURRICULUM)),
+    learning = sorted((t for t in trials if t.phase in (Phase.SENSITIVITY, Phase.CURRICULUM)),
                       key=lambda t: (t.session, t.trial_id))
     if not learning:
         return None
@@ -85,9 +86,9 @@ def outcomes(summary: dict) -> Figure | None:
 
 def outcome_colour(name: str, known: list[str]) -> str:
     """The same colour for an outcome in every report: success green, failures never green."""
-    if name == outcome_name(OUTCOME_SUCCESS):
+    if name == outcome_name(Outcome.SUCCESS):
         return "tab:green"
-    failures = [o for o in known if o != outcome_name(OUTCOME_SUCCESS)]
+    failures = [o for o in known if o != outcome_name(Outcome.SUCCESS)]
     return FAILURE_COLOURS[failures.index(name) % len(FAILURE_COLOURS) if name in failures else -1]
 
 

@@ -7,8 +7,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cassl.experiment.study import session_name
-from cassl.report.study_figures import DPI, PHASE_EVALUATION, montage
+from cassl.report.study_figures import DPI, montage
 from cassl.report.study_summary import REFERENCE
+from cassl.robot.codes import Phase
 
 
 def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
@@ -24,8 +25,8 @@ def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
         return
     for seed in seeds:
         session = session_name(seed, REFERENCE)
-        final = max((r.stage for r in records if r.session == session and r.phase == PHASE_EVALUATION), default=None)
-        chosen = [r for r in records if r.session == session and r.phase == PHASE_EVALUATION and r.stage == final]
+        final = max((r.stage for r in records if r.session == session and r.phase == Phase.EVALUATION), default=None)
+        chosen = [r for r in records if r.session == session and r.phase == Phase.EVALUATION and r.stage == final]
         figure = montage(chosen, f"{REFERENCE} M{final}, seed {seed}: greedy grasps on the paired evaluation "
                                  "(θ α β in degrees, h height, m mode, f force)")
         if figure is not None:

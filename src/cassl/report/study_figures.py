@@ -12,7 +12,6 @@ from cassl_learner.controls import NAMES
 from cassl_learner.datasets import TrialRecord
 
 DPI = 120
-PHASE_EVALUATION = 3  # GraspTrial.PHASE_EVALUATION
 
 
 def write_study_figures(summary: dict, out: Path) -> list[Path]:

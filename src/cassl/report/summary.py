@@ -10,9 +10,7 @@ from cassl.bag.typestore import cassl_typestore
 from cassl.errors import ConfigError
 from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import TIMES, RunFolder, Trial
-
-PHASE_SENSITIVITY, PHASE_CURRICULUM, PHASE_EVALUATION = 0, 1, 3  # GraspTrial.PHASE_*
-OUTCOME_SUCCESS = 0  # GraspTrial.OUTCOME_SUCCESS
+from cassl.robot.codes import Phase
 
 
 @lru_cache(maxsize=None)
@@ -72,7 +70,7 @@ def stage_rows(trials: list[Trial], curriculum_json: dict | None) -> list[dict]:
 
     A stage's dimension is the one its trials record, else the curriculum's k-th control."""
     order = list(curriculum_json.get("order", [])) if curriculum_json else []
-    learning = [t for t in trials if t.phase in (PHASE_SENSITIVITY, PHASE_CURRICULUM)]
+    learning = [t for t in trials if t.phase in (Phase.SENSITIVITY, Phase.CURRICULUM)]
     rows = []
     for stage in sorted({t.stage for t in learning}):
         mine = [t for t in learning if t.stage == stage]
@@ -136,7 +134,7 @@ def evaluated_choices(trials: list[Trial]) -> list[dict]:
     """Image dependence (cassl.report.image_dependence) of each evaluated model's greedy choices, by model stage."""
     by_stage: dict[int, list[Choice]] = {}
     for t in trials:
-        if t.phase == PHASE_EVALUATION:
+        if t.phase == Phase.EVALUATION:
             by_stage.setdefault(t.stage, []).append(Choice(t.object_id, t.object_yaw, t.bins, t.box_size))
     return [{"model": f"M{stage}", **image_dependence(choices)} for stage, choices in sorted(by_stage.items())]
 
