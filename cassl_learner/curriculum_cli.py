@@ -11,7 +11,11 @@ import sys
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add this command's arguments to a (sub)parser."""
-    parser.add_argument("--indices", required=True, help="JSON with S1, ST and S2 keyed by control name")
+    parser.add_argument("--indices", required=True,
+                        help="JSON with S1, ST and S2 keyed by control name (`cassl analyze --out`), or a run's "
+                             "indices.json (its ranking source's indices unless --source says otherwise)")
+    parser.add_argument("--source", choices=("trials", "surrogate"),
+                        help="which indices of a run's indices.json (default: the source it ranked by)")
     parser.add_argument("--order", help="fixed order overriding Eqn. 2, comma-separated control names")
 
 
@@ -22,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         with open(args.indices, encoding="utf-8") as f:
-            indices = Indices.from_dict(json.load(f))
+            indices = Indices.from_dict(chosen_indices(json.load(f), args.source))
         curriculum = fixed_order(args.order.split(",")) if args.order else rank(indices)
     except OSError as e:
         print(f"cassl curriculum: cannot read {args.indices}: {e.strerror}", file=sys.stderr)
@@ -35,6 +39,17 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(curriculum.describe())
     return 0
+
+
+def chosen_indices(data, source: str | None) -> dict:
+    """The indices in either file format: `cassl analyze --out`'s (S1, ST, S2 at the top) or a run's
+    indices.json (one entry per source, `source` naming the one it ranked by). ValueError if absent."""
+    if not isinstance(data, dict) or ("S1" in data and source is None):
+        return data
+    name = source or data.get("source")
+    if not isinstance(data.get(name), dict):
+        raise ValueError(f"no {name or 'trials or surrogate'} indices in the file")
+    return data[name]
 
 
 def main(argv: list[str] | None = None) -> int:

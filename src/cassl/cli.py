@@ -6,6 +6,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from importlib.metadata import version
 
 from cassl.errors import ConfigError
 
@@ -32,6 +33,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser with every command listed and `command`'s arguments: only its module is imported (the
     experiment's pull in torch, SALib and matplotlib: seconds a `cassl launch` or `cassl bag` need not pay)."""
     parser = argparse.ArgumentParser(prog="cassl", description="CASSL grasp learning on a ROS 2 node graph.")
+    parser.add_argument("--version", action="version", version=f"cassl {version('cassl')}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, summary) in COMMANDS.items():
         if name == command:
@@ -44,7 +46,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    command = next((a for a in argv if not a.startswith("-")), None)  # `cassl` takes no option but --help
+    command = next((a for a in argv if not a.startswith("-")), None)  # `cassl` takes no option but --help, --version
     args = build_parser(command).parse_args(argv)
     try:
         return importlib.import_module(COMMANDS[args.command][0]).run(args)

@@ -130,3 +130,13 @@ def test_cli_refuses_non_finite_indices(tmp_path, capsys, index, control, value,
     assert err == f"cassl curriculum: {path}: non-finite sensitivity indices: {message}\n"
     with pytest.raises(NonFiniteIndexError, match=message):
         Indices.from_dict(json.loads(path.read_text()))
+
+
+def test_a_runs_indices_json_ranks_to_the_runs_curriculum(capsys):
+    """`cassl curriculum` reads the indices.json a run writes (one entry per source), not only `analyze --out`'s."""
+    run = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"
+    assert main(["--indices", str(run / "indices.json")]) == 0
+    order = json.loads((run / "curriculum.json").read_text())["order"]
+    assert capsys.readouterr().out.rstrip().endswith(f"order: [{', '.join(order)}]")
+    assert main(["--indices", str(run / "indices.json"), "--source", "surrogate"]) == 2
+    assert "no surrogate indices in the file" in capsys.readouterr().err

@@ -15,13 +15,16 @@ if TYPE_CHECKING:  # the learner (torch) is imported when the records are read, 
 
 
 def check_bags(bags: list[Path]) -> None:
-    """ConfigError for a bag that does not exist or was never closed (it needs `cassl bag recover`)."""
+    """ConfigError for a bag that does not exist, is no bag or was never closed (it needs `cassl bag
+    recover`)."""
     for bag in bags:
         if needs_recovery(bag):
             raise ConfigError(f"{bag} was not closed (its recorder was killed): run `cassl bag recover {bag}` "
                               "and use the recovered bag")
         if not bag.exists():
             raise ConfigError(f"{bag}: no such bag")
+        if bag.is_dir() and not (bag / "metadata.yaml").exists():
+            raise ConfigError(f"{bag} is not a rosbag2 bag (no metadata.yaml and no storage files)")
 
 
 def load_trials(bags: list[Path]) -> list[TrialRecord]:

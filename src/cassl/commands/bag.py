@@ -40,14 +40,16 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from rosbags.highlevel import AnyReader, AnyReaderError
 
+    from cassl.bag.trials import check_bags
     from cassl.bag.typestore import cassl_typestore
 
+    check_bags(args.bags)
     try:
         with AnyReader(args.bags, default_typestore=cassl_typestore()) as reader:
             print(f"{len(args.bags)} bag(s), {reader.message_count} messages, {reader.duration / 1e9:.1f} s")
             for conn in reader.connections:
                 print(f"  {conn.topic:48s} {conn.msgtype:36s} {conn.msgcount}")
-    except AnyReaderError as exc:
+    except (AnyReaderError, OSError) as exc:
         raise ConfigError(f"cannot read {', '.join(map(str, args.bags))}: {exc} (try `cassl bag recover`)") from None
     return 0
 
@@ -55,5 +57,8 @@ def run(args: argparse.Namespace) -> int:
 def _bags(path: Path) -> list[Path]:
     """A bag, or every bag in a folder of bags (a run's bags/)."""
     if path.is_dir() and not (path / "metadata.yaml").exists():
-        return sorted(p.parent for p in path.glob("*/metadata.yaml"))
+        bags = sorted(p.parent for p in path.glob("*/metadata.yaml"))
+        if not bags:
+            raise ConfigError(f"{path} is neither a bag nor a folder of bags")
+        return bags
     return [path]

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         with AnyReader([args.bag], default_typestore=cassl_typestore()) as reader:
             connections = select(reader.connections, args.topics)
             return publish(reader, connections, args)
-    except AnyReaderError as e:
+    except (AnyReaderError, OSError) as e:
         raise ConfigError(f"cannot read {args.bag}: {e}") from None
 
 
