@@ -36,7 +36,7 @@ from cassl.experiment.profile import load_profile
 from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import closed_bags, read_run_folder
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.checkpoints import load_checkpoint, save_checkpoint
 from cassl_learner.datasets import TrialRecord, build_dataset

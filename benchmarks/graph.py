@@ -33,7 +33,7 @@ import numpy as np
 from cassl.orchestrator.bags import closed_bags
 from cassl.report.run_folder import Trial, read_trials
 from cassl.report.summary import outcome_name
-from cassl.robot.codes import Outcome
+from cassl_base.codes import Outcome
 
 STARTED = re.compile(r"\[launch\] started (\w+) \((\w+)\), pid (\d+)")
 DONE = re.compile(r"\((\d+)/(\d+) in all\)")

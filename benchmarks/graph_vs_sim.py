@@ -38,10 +38,9 @@ from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.report.stats import rate_with_interval  # noqa: E402
 from cassl.report.summary import outcome_name  # noqa: E402
-from cassl.robot import grasp_pose  # noqa: E402
-from cassl.robot.codes import Phase  # noqa: E402
-from cassl.robot.workcell import TABLE_HEIGHT  # noqa: E402
-from cassl_learner.datasets import TRIALS_TOPIC  # noqa: E402
+from cassl_base import grasp_pose  # noqa: E402
+from cassl_base.codes import TRIALS_TOPIC, Phase  # noqa: E402
+from cassl_base.workcell import TABLE_HEIGHT  # noqa: E402
 from cassl_sim import calibration, objects, trial  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""The judge without a simulator (cassl.robot.judge) against the sim's truth: quasi-random grasps of every
+"""The judge without a simulator (cassl_base.judge) against the sim's truth: quasi-random grasps of every
 catalogue object in the sim (ROS-free, the sim's own fast trial), and for each one that reached the lift the
 judge's verdict from what a real robot senses (the fingers sim_world's hand status calls stopped on something,
 Gripper.stopped_on_something; the head camera's depth on the object's mask before and after) against two
@@ -6,7 +6,7 @@ truths: the graph's (the object rose by half the lift when it looks) and the sim
 still touches the object and it is off the table by half the lift; it differs on objects slipping out as
 the judge looks). Each grasp is judged twice: with perception's own mask of the object, and with the mask
 the orchestrator's `sensed` judge uses (the detection box's pixels standing above the table,
-cassl.robot.judge.object_mask). Prints JSON: per mask, the confusion matrix, the agreement with its Wilson
+cassl_base.judge.object_mask). Prints JSON: per mask, the confusion matrix, the agreement with its Wilson
 95% interval and the disagreeing trials against each truth.
 
 Usage: python benchmarks/judge.py [--trials 300] [--seed 0]
@@ -25,11 +25,11 @@ import numpy as np
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
-from cassl.perception.geometry import Camera  # noqa: E402
 from cassl.perception.pipeline import Perception  # noqa: E402
 from cassl.report.stats import wilson_interval  # noqa: E402
-from cassl.robot.judge import judge, moved_share, object_mask  # noqa: E402
-from cassl.robot.motion import LIFT_HEIGHT  # noqa: E402
+from cassl_base.camera import Camera  # noqa: E402
+from cassl_base.judge import judge, moved_share, object_mask  # noqa: E402
+from cassl_base.motion import LIFT_HEIGHT  # noqa: E402
 from cassl_sim import calibration, objects, trial  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
 

@@ -23,8 +23,8 @@ import numpy as np
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
-from cassl.robot import description as rd  # noqa: E402
-from cassl.robot.workcell import TABLE_HEIGHT, WORKSPACE  # noqa: E402
+from cassl_base import description as rd  # noqa: E402
+from cassl_base.workcell import TABLE_HEIGHT, WORKSPACE  # noqa: E402
 from cassl_planner.collision import Box  # noqa: E402
 from cassl_planner.core import PlannerCore  # noqa: E402
 from cassl_planner.grasp import grasp_poses  # noqa: E402

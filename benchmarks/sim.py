@@ -19,8 +19,8 @@ import numpy as np
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
-from cassl.robot import description as rd  # noqa: E402
-from cassl.robot import grasp_pose  # noqa: E402
+from cassl_base import description as rd  # noqa: E402
+from cassl_base import grasp_pose  # noqa: E402
 from cassl_sim import calibration, objects  # noqa: E402
 from cassl_sim.world import JointPath, SimWorld  # noqa: E402
 

@@ -23,9 +23,9 @@ from scipy.stats import fisher_exact
 
 from cassl.bag.trials import load_trials
 from cassl.report.stats import rate_with_interval
-from cassl.robot.camera import Intrinsics
-from cassl.robot.description import camera_pose
-from cassl.robot.grasp_pose import grasp_rotation
+from cassl_base.camera import Intrinsics
+from cassl_base.description import camera_pose
+from cassl_base.grasp_pose import grasp_rotation
 
 FOREGROUND = 60  # summed |RGB - border median| above which a pixel is the object's
 TABLE_Z = 0.75  # m: the plane the patch centre is unprojected onto (the closing direction's place in the image)

@@ -1,7 +1,7 @@
 """Rotation augmentation for the grasp angle: a patch turned by k theta bins, its theta label shifted with it.
 
 theta turns the hand about its approach axis; with a vertical approach the closing direction's yaw in base_link is
-pi/2 - theta (cassl.robot.grasp_pose). The head camera looks forward and down, so turning the image counter-clockwise
+pi/2 - theta (cassl_base.grasp_pose). The head camera looks forward and down, so turning the image counter-clockwise
 (as displayed) by phi is, to a first approximation, turning the object by +phi about the vertical, after which the
 grasp that worked needs theta - phi: a patch turned by k bins' width (18 degrees) takes theta bin - k (mod 20).
 alpha and beta tilt the approach about base_link's own axes, so they do not turn with the object: a turned example

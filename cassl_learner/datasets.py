@@ -12,20 +12,15 @@ import math
 import zlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, fields
-from pathlib import Path
 
 import numpy as np
-from rosbags.highlevel import AnyReader
-from rosbags.typesys.store import Typestore
 
-from cassl.bag.typestore import cassl_typestore
-from cassl.image_conversion import from_image_msg
-from cassl.robot.codes import LABELLED
+from cassl_base.codes import LABELLED
+from cassl_base.image_conversion import from_image_msg
 
 from .controls import K, check_values, values_of, values_to_bins
 from .patches import Box, extract_patch, patch_side
 
-TRIALS_TOPIC = "/cassl/trials"
 BIN_NONE = -1
 
 
@@ -135,23 +130,6 @@ def deduplicate(records: Iterable[TrialRecord]) -> list[TrialRecord]:
         if seen is not r and not seen.same_as(r):
             raise DatasetError(f"trial {r.session}/{r.trial_id} appears twice with different contents")
     return [unique[k] for k in sorted(unique)]
-
-
-def load_bags(
-    paths: Sequence[str | Path], topic: str = TRIALS_TOPIC, typestore: Typestore | None = None
-) -> list[TrialRecord]:
-    """Every trial on `topic` in the given bags, deduplicated across overlapping bags.
-
-    Each bag is read with the message definitions it was recorded with (a run's bags can span a change to
-    GraspTrial: one reader over all of them would read every bag with the first one's). typestore defaults to
-    cassl.bag.typestore.cassl_typestore() (Jazzy + cassl_msgs)."""
-    records = []
-    for path in paths:
-        with AnyReader([Path(path)], default_typestore=typestore or cassl_typestore()) as reader:
-            connections = [c for c in reader.connections if c.topic == topic]
-            for connection, _, raw in reader.messages(connections=connections):
-                records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
-    return deduplicate(records)
 
 
 def design_outcomes(records: Iterable[TrialRecord], rows: int) -> np.ndarray:

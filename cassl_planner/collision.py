@@ -23,9 +23,9 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
-from cassl.robot import description as rd
-from cassl.robot.hand import MODE_BASIC, SPREAD
-from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE
+from cassl_base import description as rd
+from cassl_base.hand import MODE_BASIC, SPREAD
+from cassl_base.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE
 from cassl_planner.chain import chain_to
 
 REBUILD_AFTER = 1000  # box shapes made (a few per obstacle change) before the world is loaded anew

@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from cassl.robot import description as rd
-from cassl_planner.chain import quaternion_matrix
+from cassl_base import description as rd
+from cassl_base.transforms import quaternion_matrix
 from cassl_planner.collision import Box, CollisionWorld, table_box
 from cassl_planner.ik import LOWER, UPPER, ArmIK
 from cassl_planner.planning import ArmPlanner, set_seed

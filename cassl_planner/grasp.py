@@ -3,7 +3,7 @@ grasp, pre-grasp, approach and lift poses of the TCP (grasp_frame) in base_link 
 
 x_G, y_G are where the camera ray through the patch centre meets the object: the depth image's median
 around that pixel, back-projected and transformed into base_link (or, without a depth reading there, the
-ray's intersection with the plane z = H_pc). The pose itself is cassl.robot.grasp_pose's (the same
+ray's intersection with the plane z = H_pc). The pose itself is cassl_base.grasp_pose's (the same
 convention the simulated trial uses): z_G = h_G * (H_pc - H_table) + H_table and
 R = Rx(alpha) Ry(beta) R_down Rx(theta). The pre-grasp is PRE_GRASP_DISTANCE back along the approach
 axis; the approach is the straight line from there to the grasp; the lift raises the grasp LIFT_HEIGHT.
@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.robot import grasp_pose as gp
-from cassl.robot.camera import Intrinsics
-from cassl.robot.motion import LIFT_HEIGHT
-from cassl_planner.chain import quaternion_matrix
+from cassl_base import grasp_pose as gp
+from cassl_base.camera import Intrinsics
+from cassl_base.motion import LIFT_HEIGHT
+from cassl_base.transforms import quaternion_matrix
 from cassl_planner.ik import ArmIK, line_waypoints
 
 DEPTH_WINDOW = 2  # px either side of the patch centre for the depth median

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
 from cassl_planner.chain import Chain, tcp_chain
 
 STALL_ITERATIONS = 8  # a seed is given up after this many steps without a 1% better error

@@ -4,7 +4,7 @@ A request's goal is a TCP (grasp_frame) pose in base_link (goal_pose; frame_id '
 goal_joints when given. Obstacles are the request's detections, each a box from its image bbox and heights
 (see obstacles.py; the camera model is the robot model's unless `camera_position`/`camera_orientation`
 are set, intrinsics `fx, fy, cx, cy`); the table top is at their median H_table (else `table_height`, else
-the workcell's nominal table, cassl.robot.workcell). The hand may touch the detections listed in
+the workcell's nominal table, cassl_base.workcell). The hand may touch the detections listed in
 allowed_contacts (by id; "table": the table).
 The trajectory starts at the request's start and names the 7 arm joints. `planner` and `time_budget` may
 be changed while running (ros2 param set). The process must leave with os._exit (cassl.run_node does),
@@ -20,13 +20,13 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from cassl.errors import ConfigError
-from cassl.robot import description as rd
-from cassl.robot.camera import Intrinsics
-from cassl.ros_time import duration_msg
+from cassl_base import description as rd
+from cassl_base.camera import Intrinsics
+from cassl_base.errors import ConfigError
+from cassl_base.ros_time import duration_msg
+from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.srv import PlanArm
 from cassl_planner import requests
-from cassl_planner.chain import quaternion_matrix
 from cassl_planner.core import PlannerCore
 from cassl_planner.obstacles import detection_box
 from cassl_planner.planning import PLANNERS

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cassl.robot.camera import Intrinsics
+from cassl_base.camera import Intrinsics
 from cassl_planner.collision import Box
 from cassl_planner.grasp import pixel_ray
 

@@ -21,7 +21,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
 from cassl_planner.collision import CollisionWorld
 
 PLANNERS = {

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
 from cassl_planner.ik import LOWER, UPPER
 
 # PlanArm.RESULT_*: UNREACHABLE = no IK solution, NO_PLAN = no path within the time budget

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
-from cassl.robot import grasp_pose
-from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_base import grasp_pose
+from cassl_base.workcell import TABLE_HEIGHT
 from cassl_sim import objects, trial
 from cassl_sim.world import SimWorld
 

@@ -1,4 +1,4 @@
-"""The simulated head camera: rendering and depth noise of the camera model in cassl.robot.camera (ROS-free).
+"""The simulated head camera: rendering and depth noise of the camera model in cassl_base.camera (ROS-free).
 
 Depth is registered to the RGB frame (one render), z-depth along the optical axis in metres, float32;
 pixels outside the sensor's range 0.35-3.5 m are NaN (REP 118). Noise: z + N(0, (DEPTH_NOISE_K * z^2)^2),
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.robot.camera import Intrinsics
+from cassl_base.camera import Intrinsics
 
 NEAR, FAR = 0.05, 5.0  # render clip planes [m]
 MIN_RANGE, MAX_RANGE = 0.35, 3.5  # sensor range [m]

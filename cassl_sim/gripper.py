@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cassl.robot import description as rd
-from cassl.robot.hand import FORCE_RANGE, MODE_BASIC, MODE_PINCH, SPREAD
+from cassl_base import description as rd
+from cassl_base.hand import FORCE_RANGE, MODE_BASIC, MODE_PINCH, SPREAD
 
 CLOSE_SPEED = 0.110  # m/s at the fingertip
 CLOSE_RATE = CLOSE_SPEED / rd.FINGER_LENGTH  # rad/s of the proximal joint

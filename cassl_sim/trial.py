@@ -27,10 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cassl.robot import grasp_pose
-from cassl.robot.hand import validate_command
-from cassl.robot.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
-from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_base import grasp_pose
+from cassl_base.hand import validate_command
+from cassl_base.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
+from cassl_base.workcell import TABLE_HEIGHT
 from cassl_sim.world import TIMESTEP, JointPath, PlacedObject, SimWorld
 
 SUCCESS, MISSED, SLIPPED, COLLISION, UNREACHABLE = "success", "missed", "slipped", "collision", "unreachable"

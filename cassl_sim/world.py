@@ -18,9 +18,9 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
-from cassl.robot import description as rd
-from cassl.robot.camera import Intrinsics
-from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, WORKSPACE
+from cassl_base import description as rd
+from cassl_base.camera import Intrinsics
+from cassl_base.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, WORKSPACE
 from cassl_sim import camera, objects
 from cassl_sim.gripper import Gripper
 

@@ -14,7 +14,7 @@
     sample_period: 0.05        # s between trajectory points
     ik_restarts: 30            # IK seeds: the start, HOME, then random
     seed: 0                    # OMPL's and the IK restarts' random numbers
-    table_height: .nan         # m; .nan: cassl.robot.workcell.TABLE_HEIGHT (a request's detections override it)
+    table_height: .nan         # m; .nan: cassl_base.workcell.TABLE_HEIGHT (a request's detections override it)
     obstacle_padding: 0.01     # m added around each detection's box
     fx: 570.3422               # intrinsics that turn detection bboxes into boxes
     fy: 570.3422

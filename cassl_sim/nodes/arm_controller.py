@@ -14,8 +14,8 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from cassl.robot import description as rd
-from cassl.ros_time import time_msg, to_seconds
+from cassl_base import description as rd
+from cassl_base.ros_time import time_msg, to_seconds
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_sim.nodes.shared_world import SharedWorld
 from cassl_sim.trial import APPROACH_STOP_FORCE

@@ -7,8 +7,8 @@ import numpy as np
 from rclpy.action import ActionServer, GoalResponse
 from rclpy.node import Node
 
-from cassl.robot import description as rd
-from cassl.robot.hand import (
+from cassl_base import description as rd
+from cassl_base.hand import (
     CLOSED_POSITION,
     FORCE_RANGE,
     MODE_PINCH,
@@ -71,7 +71,7 @@ class GripperDriver:
 
     def _gripper_cmd(self, handle):
         """control_msgs/GripperCommand, normalised as the Robotiq driver's: position 0 opens in the current
-        mode, 1 closes with the grip force max_effort gives (cassl.robot.hand.force_of) and squeezes."""
+        mode, 1 closes with the grip force max_effort gives (cassl_base.hand.force_of) and squeezes."""
         command = handle.request.command
         closing = command.position == CLOSED_POSITION
         self.shared.busy_gripper = True

@@ -9,7 +9,7 @@ import numpy as np
 from geometry_msgs.msg import Pose
 from rclpy.node import Node
 
-from cassl.ros_time import time_msg
+from cassl_base.ros_time import time_msg
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
 from cassl_sim.nodes.shared_world import SharedWorld

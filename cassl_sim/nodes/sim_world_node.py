@@ -39,9 +39,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from cassl.errors import ConfigError
-from cassl.robot import description as rd
-from cassl.ros_time import time_msg
+from cassl_base import description as rd
+from cassl_base.errors import ConfigError
+from cassl_base.ros_time import time_msg
 from cassl_sim import objects
 from cassl_sim.nodes.arm_controller import ArmController
 from cassl_sim.nodes.gripper_driver import GripperDriver

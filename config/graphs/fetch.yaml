@@ -14,7 +14,7 @@
 #   /wrist_wrench                            geometry_msgs/WrenchStamped: a wrist force sensor's (a Robotiq FT 300,
 #                                            remapped here), for the guarded approach (guarded_move)
 #   /placement                               cassl_msgs/srv/SceneCommand: `cassl placement`, or your bin routine
-# The camera's pose and the arm's kinematics are cassl.robot.description's (the Fetch URDF's, head at pan 0 and
+# The camera's pose and the arm's kinematics are cassl_base.description's (the Fetch URDF's, head at pan 0 and
 # tilt HEAD_TILT): point the head there, or set the planner's and perception's camera parameters; measure your
 # table's height for guarded_move and the planner. Success is judged from the hand's status and the depth where
 # the object stood (judge: sensed); a person's placement may take up to timeout_placement seconds.

@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 from importlib.metadata import version
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 COMMANDS = {
     "run": ("cassl.commands.run", "run or resume the whole experiment (Algorithm 1) through the node graph"),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 from importlib.metadata import entry_points
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 GROUP = "cassl.nodes"
 

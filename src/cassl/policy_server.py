@@ -11,8 +11,8 @@ from __future__ import annotations
 import torch
 from rclpy.node import Node
 
-from cassl.errors import ConfigError
 from cassl.policy.service_core import PolicyCore, PolicyRequestError
+from cassl_base.errors import ConfigError
 from cassl_learner.checkpoints import CheckpointError
 from cassl_learner.controls import message_fields
 from cassl_msgs.msg import GraspControls

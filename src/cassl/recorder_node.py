@@ -23,7 +23,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from cassl.bag.writer import ThreadedBagWriter
-from cassl.errors import EXIT_DISK_FULL, ConfigError, NodeFinished
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.errors import EXIT_DISK_FULL, ConfigError, NodeFinished
 
 
 def message_class(msgtype: str) -> type:
@@ -105,7 +106,7 @@ class RecorderNode(Node):
             self.failed = True
             cause = exc.__cause__
             reason = getattr(cause, "strerror", None) or str(cause or exc)
-            trials = self.writer.counts.get("/cassl/trials", 0)
+            trials = self.writer.counts.get(TRIALS_TOPIC, 0)
             self.get_logger().error(
                 f"cannot write {self.writer.path}: {reason}; {trials} trial records are safely in it; "
                 "free space and run the same command again to resume")

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import TextIO
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 LOCALHOST = "LOCALHOST"
 SUBNET = "SUBNET"

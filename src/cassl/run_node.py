@@ -18,7 +18,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from cassl.errors import ConfigError, NodeFinished
+from cassl_base.errors import ConfigError, NodeFinished
 
 
 def spin_nodes(specs: Sequence[tuple[str, str, list[str]]]) -> int:

@@ -12,7 +12,7 @@ from synthetic_executor import Killed, SyntheticExecutor
 from cassl.experiment.algorithm import Algorithm1
 from cassl.experiment.plan import experiment_plan
 from cassl.experiment.profile import load_profile
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner import samplers
 from cassl_learner.checkpoints import load_checkpoint
 

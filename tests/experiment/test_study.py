@@ -16,7 +16,7 @@ from cassl.experiment.placements import evaluation_placements
 from cassl.experiment.plan import experiment_plan
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study, session_name
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner.checkpoints import load_checkpoint
 from cassl_learner.controls import NAMES
 from cassl_learner.curriculum import fixed_order, importance_first

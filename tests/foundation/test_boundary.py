@@ -1,10 +1,12 @@
-"""The sim is one implementation of the robot: nothing but the sim's own package imports cassl_sim."""
+"""The layers: nothing but the sim's own package imports cassl_sim (the sim is one implementation of the robot);
+the cores (cassl_base, the ground floor, and the learner, planner and sim) import neither cassl nor rclpy outside
+their node files, and the ground floor imports no other core."""
 
 import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = ("src/cassl", "cassl_planner", "cassl_learner")  # every node but the sim's, and the cores they use
+PACKAGES = ("src/cassl", "cassl_base", "cassl_planner", "cassl_learner")  # every node but the sim's, and the cores
 
 
 def _imported_modules(path: Path) -> set[str]:
@@ -29,3 +31,23 @@ def test_the_scan_finds_an_import_of_the_sim(tmp_path):
     module = tmp_path / "m.py"
     module.write_text("def f():\n    from cassl_sim.world import SimWorld\n    import cassl_sim.objects as o\n")
     assert _imported_modules(module) == {"cassl_sim.world", "cassl_sim.objects"}
+
+
+CORES = ("cassl_base", "cassl_learner", "cassl_planner", "cassl_sim")  # ROS-free but for their node files
+NODE_FILES = ("cassl_planner/node.py", "cassl_sim/nodes/")
+
+
+def test_the_cores_import_neither_cassl_nor_rclpy_outside_their_node_files():
+    files = [f for core in CORES for f in sorted((ROOT / core).rglob("*.py"))
+             if not str(f.relative_to(ROOT)).startswith(NODE_FILES)]
+    assert len(files) > 30
+    offenders = {str(f.relative_to(ROOT)): sorted(m for m in _imported_modules(f)
+                                                  if m.split(".")[0] in ("cassl", "rclpy")) for f in files}
+    assert {f: m for f, m in offenders.items() if m} == {}
+
+
+def test_the_ground_floor_imports_no_other_core():
+    files = sorted((ROOT / "cassl_base").rglob("*.py"))
+    offenders = {str(f.relative_to(ROOT)): sorted(m for m in _imported_modules(f) if m.split(".")[0] in CORES[1:])
+                 for f in files}
+    assert {f: m for f, m in offenders.items() if m} == {}

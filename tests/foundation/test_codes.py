@@ -1,4 +1,4 @@
-"""The codes defined once in plain Python (cassl.robot.codes, cassl_learner.samplers.Rule, the controls' order)
+"""The codes defined once in plain Python (cassl_base.codes, cassl_learner.samplers.Rule, the controls' order)
 agree with the interface definitions: every constant of GraspTrial and GetGraspPolicy, and GraspControls'
 fields."""
 
@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cassl.robot.codes import LABELLED, Outcome, Phase, PolicyMode
+from cassl_base.codes import LABELLED, Outcome, Phase, PolicyMode
 from cassl_learner.controls import NAMES, message_fields, values_of
 from cassl_learner.samplers import Rule
 from cassl_msgs.msg import GraspControls, GraspTrial

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import Image
 
-from cassl.image_conversion import depth_metres, from_image_msg, to_image_msg
+from cassl_base.image_conversion import depth_metres, from_image_msg, to_image_msg
 
 
 @pytest.mark.parametrize("encoding, array", [

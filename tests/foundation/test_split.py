@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from cassl.errors import ConfigError
 from cassl.launch.graph import load_graph
 from cassl.launch.robots import with_robots
 from cassl.launch.split import host_link, host_part
 from cassl.ros_env import HostLink, ros_environment
+from cassl_base.errors import ConfigError
 
 GRAPH = Path(__file__).resolve().parents[2] / "config" / "graphs" / "cassl.yaml"
 

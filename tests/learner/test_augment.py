@@ -4,8 +4,8 @@ import cv2
 import numpy as np
 
 from cassl.report.image_dependence import closing_yaw
-from cassl.robot.camera import Intrinsics
-from cassl.robot.description import camera_pose
+from cassl_base.camera import Intrinsics
+from cassl_base.description import camera_pose
 from cassl_learner.augment import ALPHA, BETA, THETA, rotate_theta
 from cassl_learner.controls import K
 

@@ -7,17 +7,16 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from cassl.bag.trials import read_records
 from cassl.bag.typestore import cassl_typestore
-from cassl.robot.codes import LABELLED
+from cassl_base.codes import LABELLED, TRIALS_TOPIC
 from cassl_learner.datasets import (
-    TRIALS_TOPIC,
     DatasetError,
     TrialDataset,
     build_dataset,
     concatenate,
     deduplicate,
     design_outcomes,
-    load_bags,
     record_from_message,
 )
 
@@ -104,10 +103,10 @@ def test_overlapping_bags_lose_and_duplicate_nothing(tmp_path):
     write_bag(tmp_path / "a", [trial(store, trial_id=i, success=i % 2 == 0) for i in range(0, 6)], store)
     write_bag(tmp_path / "b", [trial(store, trial_id=i, success=i % 2 == 0) for i in range(4, 9)], store)
     write_bag(tmp_path / "c", [trial(store, session="s2", trial_id=0)], store)
-    records = load_bags([tmp_path / "b", tmp_path / "a", tmp_path / "c"])
+    records = read_records([tmp_path / "b", tmp_path / "a", tmp_path / "c"])
     assert [r.key for r in records] == [("s1", i) for i in range(9)] + [("s2", 0)]
     assert [r.success for r in records[:9]] == [i % 2 == 0 for i in range(9)]
-    assert len(load_bags([tmp_path / "a"], typestore=store)) == 6
+    assert len(read_records([tmp_path / "a"], typestore=store)) == 6
 
 
 def test_conflicting_duplicates(tmp_path):
@@ -115,7 +114,7 @@ def test_conflicting_duplicates(tmp_path):
     write_bag(tmp_path / "a", [trial(store, trial_id=3, success=True)], store)
     write_bag(tmp_path / "b", [trial(store, trial_id=3, success=False, outcome=1)], store)
     with pytest.raises(DatasetError, match="trial s1/3 appears twice with different contents"):
-        load_bags([tmp_path / "a", tmp_path / "b"])
+        read_records([tmp_path / "a", tmp_path / "b"])
 
 
 def test_design_outcomes_mark_unlabelled_rows():

@@ -22,21 +22,21 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 from cassl.experiment.plan import PlannedTrial  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.steps import Sampling  # noqa: E402
-from cassl.image_conversion import to_image_msg  # noqa: E402
 from cassl.orchestrator import robot_client as client_module  # noqa: E402
 from cassl.orchestrator import trial as trial_module
 from cassl.orchestrator.executor import GraphExecutor  # noqa: E402
 from cassl.orchestrator.failures import NodeTimeout, Rejected  # noqa: E402
 from cassl.orchestrator.respawns import RespawnLog  # noqa: E402
 from cassl.orchestrator.robot_client import Timeouts  # noqa: E402
-from cassl.robot import description as rd  # noqa: E402
-from cassl.robot.motion import LIFT_HEIGHT  # noqa: E402
-from cassl.ros_time import time_msg  # noqa: E402
+from cassl_base import description as rd  # noqa: E402
+from cassl_base.image_conversion import to_image_msg  # noqa: E402
+from cassl_base.motion import LIFT_HEIGHT  # noqa: E402
+from cassl_base.ros_time import time_msg  # noqa: E402
+from cassl_base.transforms import quaternion_matrix  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial  # noqa: E402
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand  # noqa: E402
 from cassl_planner import cartesian  # noqa: E402
-from cassl_planner.chain import quaternion_matrix  # noqa: E402
 from cassl_planner.grasp import grasp_poses  # noqa: E402
 from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
 from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status  # noqa: E402
@@ -408,7 +408,7 @@ def test_a_placement_of_another_object_or_a_refused_one_is_an_error(graph):
 
 @pytest.fixture
 def sensed(graph, monkeypatch):
-    """The sensed judge, the object's mask taken as its box (cassl.robot.judge.object_mask is tested apart)."""
+    """The sensed judge, the object's mask taken as its box (cassl_base.judge.object_mask is tested apart)."""
     executor, fake = graph
     executor.client.judge = "sensed"
 

@@ -108,7 +108,7 @@ def test_the_first_detections_after_a_time_are_the_earliest_frame_not_the_latest
     from std_msgs.msg import Header
 
     from cassl.orchestrator.sensors import Sensors
-    from cassl.ros_time import time_msg
+    from cassl_base.ros_time import time_msg
     from cassl_msgs.msg import DetectedObject, DetectedObjects
 
     sensors = Sensors()
@@ -129,7 +129,7 @@ def test_sensors_drop_what_came_before_a_restarted_sims_clock():
     from std_msgs.msg import Header
 
     from cassl.orchestrator.sensors import Sensors
-    from cassl.ros_time import time_msg
+    from cassl_base.ros_time import time_msg
 
     sensors = Sensors()
     sensors.forget()
@@ -152,7 +152,7 @@ def test_what_a_close_did_is_read_from_messages_published_after_its_result():
     from std_msgs.msg import Header
 
     from cassl.orchestrator.sensors import Sensors
-    from cassl.ros_time import time_msg
+    from cassl_base.ros_time import time_msg
     from robotiq_3f_interfaces.msg import Status
 
     sensors, result_came = Sensors(), 1_000_000

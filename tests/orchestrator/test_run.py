@@ -35,8 +35,8 @@ from cassl.experiment.study import Study, session_name  # noqa: E402
 from cassl.launch.faults import FaultInjector  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
-from cassl.robot.codes import Phase  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402
+from cassl_base.codes import Phase  # noqa: E402
 from cassl_learner.checkpoints import load_checkpoint  # noqa: E402
 
 RUN_TIMEOUT = 900  # s for each launch

@@ -26,8 +26,8 @@ from cassl.launch.graph import load_graph  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.launch.netns import NetnsHosts, available  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
-from cassl.robot.codes import Phase  # noqa: E402
 from cassl.ros_env import HostLink, claim_domain_id, ros_environment  # noqa: E402
+from cassl_base.codes import Phase  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 LISTENER = Path(__file__).with_name("trial_listener.py")

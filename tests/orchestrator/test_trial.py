@@ -15,15 +15,15 @@ from cassl.experiment.steps import Sampling
 from cassl.orchestrator import records
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
 from cassl.orchestrator.trial import PLACE_CENTRE, Decision, Moved, Seen, plan_seed, run_grasp_trial
-from cassl.robot import description as rd
-from cassl.robot.camera import Intrinsics
-from cassl.robot.motion import LIFT_HEIGHT, TABLE_BACKOFF
-from cassl.robot.workcell import canonical_yaw
+from cassl_base import description as rd
+from cassl_base.camera import Intrinsics
+from cassl_base.motion import LIFT_HEIGHT, TABLE_BACKOFF
+from cassl_base.transforms import quaternion_matrix
+from cassl_base.workcell import canonical_yaw
 from cassl_learner import samplers
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_planner import cartesian
 from cassl_planner.cartesian import Trajectory
-from cassl_planner.chain import quaternion_matrix
 from cassl_planner.ik import ArmIK
 
 TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.perception.geometry import Camera
-from cassl.robot.description import camera_pose
+from cassl_base.camera import Camera
+from cassl_base.description import camera_pose
 from cassl_sim import objects
 from cassl_sim.world import SimWorld
 

@@ -5,7 +5,7 @@ import pytest
 from scenes import background_frames, iou, place_scene, sim_camera, truths
 
 from cassl.perception.pipeline import Perception, draw
-from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_base.workcell import TABLE_HEIGHT
 from cassl_sim.world import SimWorld
 
 SCENES = 20

@@ -13,8 +13,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from scenes import iou, place_scene, truths
 from sensor_msgs.msg import CameraInfo, Image
 
-from cassl.image_conversion import from_image_msg, to_image_msg
-from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_base.image_conversion import from_image_msg, to_image_msg
+from cassl_base.workcell import TABLE_HEIGHT
 from cassl_msgs.msg import DetectedObjects
 from cassl_msgs.srv import LearnBackground
 from cassl_sim.world import SimWorld

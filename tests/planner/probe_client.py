@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl.robot import description as rd
-from cassl.robot import grasp_pose as gp
+from cassl_base import description as rd
+from cassl_base import grasp_pose as gp
 
 PROBE = Path(__file__).with_name("plan_probe.py")
 

@@ -6,7 +6,7 @@ whatever the planner process planned before."""
 import numpy as np
 from probe_client import grasp_request, run_probe
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
 from cassl_planner.requests import OK
 from cassl_sim.world import JointPath, PlacedObject, SimWorld
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
 from cassl_planner import collision
 from cassl_planner.chain import chain_to, tcp_chain
 from cassl_planner.collision import Box, CollisionWorld

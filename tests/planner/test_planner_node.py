@@ -17,10 +17,10 @@ from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import RegionOfInterest
 
 from cassl.launch.launcher import die_with_parent
-from cassl.robot import description as rd
-from cassl.robot import grasp_pose as gp
-from cassl.robot.camera import Intrinsics
-from cassl.robot.description import camera_pose
+from cassl_base import description as rd
+from cassl_base import grasp_pose as gp
+from cassl_base.camera import Intrinsics
+from cassl_base.description import camera_pose
 from cassl_msgs.msg import DetectedObject, DetectedObjects
 from cassl_msgs.srv import PlanArm
 from cassl_planner.collision import CollisionWorld

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from probe_client import grasp_request, run_probe
 
-from cassl.robot import description as rd
-from cassl_planner.chain import quaternion_matrix, tcp_chain
+from cassl_base import description as rd
+from cassl_base.transforms import quaternion_matrix
+from cassl_planner.chain import tcp_chain
 from cassl_planner.collision import Box, CollisionWorld
 from cassl_planner.ik import rotation_error
 from cassl_planner.requests import GOAL_IN_COLLISION, INVALID_REQUEST, NO_PLAN, OK, UNREACHABLE, PlannerConfig

@@ -9,11 +9,11 @@ from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from cassl.robot import description as rd
+from cassl_base import description as rd
+from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import DetectedObjects
 from cassl_msgs.srv import PlanArm, SceneCommand
-from cassl_planner.chain import quaternion_matrix
 from cassl_planner.grasp import grasp_motions, grasp_poses
 from cassl_planner.ik import ArmIK
 from cassl_planner.timing import parameterise

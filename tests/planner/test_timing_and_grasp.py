@@ -4,12 +4,13 @@ import math
 
 import numpy as np
 
-from cassl.robot import description as rd
-from cassl.robot import grasp_pose as gp
-from cassl.robot.camera import Intrinsics
-from cassl.robot.description import camera_pose
-from cassl.robot.motion import LIFT_HEIGHT
-from cassl_planner.chain import quaternion_matrix, tcp_chain
+from cassl_base import description as rd
+from cassl_base import grasp_pose as gp
+from cassl_base.camera import Intrinsics
+from cassl_base.description import camera_pose
+from cassl_base.motion import LIFT_HEIGHT
+from cassl_base.transforms import quaternion_matrix
+from cassl_planner.chain import tcp_chain
 from cassl_planner.grasp import grasp_motions, grasp_poses, grasp_poses_at_pixel, patch_point
 from cassl_planner.ik import ArmIK
 from cassl_planner.obstacles import detection_box

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cassl.image_conversion import to_image_msg
+from cassl_base.image_conversion import to_image_msg
 from cassl_learner.controls import BINS
 from cassl_learner.datasets import TrialDataset
 from cassl_msgs.srv import GetGraspPolicy

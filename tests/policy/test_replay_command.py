@@ -16,8 +16,8 @@ from std_msgs.msg import String
 
 from cassl.bag.writer import BagWriter
 from cassl.cli import main
-from cassl.image_conversion import from_image_msg, to_image_msg
 from cassl.launch.launcher import die_with_parent
+from cassl_base.image_conversion import from_image_msg, to_image_msg
 from cassl_msgs.srv import GetGraspPolicy
 
 RGB, INFO = "/head_camera/rgb/image_raw", "/head_camera/rgb/camera_info"

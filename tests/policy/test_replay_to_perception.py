@@ -17,9 +17,9 @@ from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import CameraInfo, Image  # noqa: E402
 
 from cassl.bag.writer import BagWriter  # noqa: E402
-from cassl.image_conversion import camera_info_msg, from_image_msg, to_image_msg  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
-from cassl.robot.description import CAMERA_FRAME  # noqa: E402
+from cassl_base.description import CAMERA_FRAME  # noqa: E402
+from cassl_base.image_conversion import camera_info_msg, from_image_msg, to_image_msg  # noqa: E402
 from cassl_learner.controls import BINS, CONTROLS  # noqa: E402
 from cassl_msgs.msg import DetectedObjects  # noqa: E402
 from cassl_msgs.srv import GetGraspPolicy  # noqa: E402

@@ -10,9 +10,9 @@ from rosbags.highlevel import AnyReader
 from cassl.bag.trials import load_trials
 from cassl.bag.typestore import cassl_typestore
 from cassl.cli import main
-from cassl.image_conversion import from_image_msg
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.image_conversion import from_image_msg
 from cassl_learner.checkpoints import load_checkpoint
-from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_learner.network import NetworkConfig
 
 RUN = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"

@@ -26,7 +26,7 @@ ST = np.array([0.2, 0.05, 0.04, 0.6, 0.1, 0.3])
 def grasp_trial(trial_id: int, phase: int, stage: int, outcome: int, dimension: str = ""):
     """A GraspTrial (rclpy) with mid-range controls, a small crop and the TIMES; its robot time is 3 s per
     trial id (write_trials records it 1 ms per id: the report's wall clock must use the latter)."""
-    from cassl.image_conversion import to_image_msg
+    from cassl_base.image_conversion import to_image_msg
     from cassl_msgs.msg import GraspControls, GraspTrial
 
     trial = GraspTrial(session=SESSION, trial_id=trial_id, phase=phase, stage=stage, dimension=dimension,

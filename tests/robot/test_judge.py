@@ -1,14 +1,13 @@
-"""The judge without a simulator (cassl.robot.judge) on depth images: an object lifted, one left in place
+"""The judge without a simulator (cassl_base.judge) on depth images: an object lifted, one left in place
 with a finger still on it, one hidden behind the raised hand, noise, no valid readings, bad input; the
 object's pixels from its box over the head camera's view of the table."""
 
 import numpy as np
 import pytest
 
-from cassl.perception.geometry import Camera
-from cassl.robot import description as rd
-from cassl.robot.camera import Intrinsics
-from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
+from cassl_base import description as rd
+from cassl_base.camera import Camera, Intrinsics
+from cassl_base.judge import JudgeConfig, judge, moved_share, object_mask
 
 TABLE, TOP = 1.00, 0.94  # m from the camera: the table, and the top of a 6 cm object on it
 

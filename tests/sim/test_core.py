@@ -9,9 +9,9 @@ import pybullet
 import pytest
 
 from cassl.experiment.objects import object_splits
-from cassl.robot import description as rd
-from cassl.robot import grasp_pose
-from cassl.robot.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, canonical_yaw
+from cassl_base import description as rd
+from cassl_base import grasp_pose
+from cassl_base.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, canonical_yaw
 from cassl_sim import camera, objects, trial
 from cassl_sim import world as world_module
 from cassl_sim.world import SimWorld

@@ -15,7 +15,7 @@ from rclpy.action import ActionClient  # noqa: E402
 from sensor_msgs.msg import CameraInfo, Image, JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
-from cassl.robot import description as rd  # noqa: E402
+from cassl_base import description as rd  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
 from control_msgs.action import FollowJointTrajectory, GripperCommand  # noqa: E402
@@ -220,8 +220,8 @@ def test_actions_scene_and_bad_commands(start_node, ros_node, spin_until):
 
 
 def test_arm_and_gripper_grasp_a_box_through_the_node(start_node, ros_node, spin_until):
-    from cassl.robot import grasp_pose
-    from cassl.robot.workcell import TABLE_HEIGHT
+    from cassl_base import grasp_pose
+    from cassl_base.workcell import TABLE_HEIGHT
     from cassl_sim.world import SimWorld
 
     proc, arm, hand, scene = start_sim_with_clients(start_node, ros_node)
@@ -254,7 +254,7 @@ def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, 
     """Bodies must be created on the thread that renders, or the EGL renderer never draws them."""
     import numpy as np
 
-    from cassl.image_conversion import from_image_msg
+    from cassl_base.image_conversion import from_image_msg
 
     start_sim(start_node, use_egl=use_egl, real_time_factor=0.0, camera_rate=10.0)
     frames: list[Image] = []
@@ -272,8 +272,8 @@ def test_object_placed_through_the_scene_service_appears_in_the_images(use_egl, 
 
 def _box_grasp_joints():
     """Joint positions 12 cm above and at the table (h_G = 0) over a 5 cm box at (0.63, 0), hand down."""
-    from cassl.robot import grasp_pose
-    from cassl.robot.workcell import TABLE_HEIGHT
+    from cassl_base import grasp_pose
+    from cassl_base.workcell import TABLE_HEIGHT
     from cassl_sim.world import SimWorld
 
     ik_world = SimWorld(seed=0, use_egl=False, include_head=False)  # IK only, in the test process

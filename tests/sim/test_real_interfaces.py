@@ -15,8 +15,8 @@ from rclpy.action import ActionClient  # noqa: E402
 from test_nodes import CONFIG, _box_grasp_joints, _call_action, _trajectory  # noqa: E402
 
 from cassl.guarded.contact import ContactConfig, ContactWatch, on_table  # noqa: E402
-from cassl.robot import description as rd  # noqa: E402
-from cassl.robot.workcell import TABLE_HEIGHT  # noqa: E402
+from cassl_base import description as rd  # noqa: E402
+from cassl_base.workcell import TABLE_HEIGHT  # noqa: E402
 from cassl_msgs.action import ExecuteTrajectory  # noqa: E402
 from cassl_msgs.srv import SceneCommand  # noqa: E402
 from cassl_planner.chain import tcp_chain  # noqa: E402

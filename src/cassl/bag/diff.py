@@ -13,9 +13,9 @@ import numpy as np
 
 from cassl.bag.trials import check_bags
 from cassl.bag.typestore import cassl_typestore
-from cassl.errors import ConfigError
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.errors import ConfigError
 
-TRIALS_TOPIC = "/cassl/trials"
 IGNORED = {"session", "robot", "header.stamp", "object_crop.header.stamp", "perception_time", "policy_time",
            "planning_time", "execution_time", "total_time"}
 SECONDS = re.compile(r"\d+(\.\d+)? s\b")  # a duration quoted in a failure's text

@@ -18,7 +18,7 @@ from rosbags.interfaces import Qos
 from rosbags.rosbag2.metadata import parse_qos
 
 from cassl.bag.writer import BagWriter
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -3,14 +3,19 @@ and written from GraspTrial messages (tools that convert data, tests)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cassl.bag.recover import needs_recovery
+from cassl.bag.typestore import cassl_typestore
 from cassl.bag.writer import BagWriter
-from cassl.errors import ConfigError
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.errors import ConfigError
 
 if TYPE_CHECKING:  # the learner (torch) is imported when the records are read, not at import
+    from rosbags.typesys.store import Typestore
+
     from cassl_learner.datasets import TrialRecord
 
 
@@ -27,15 +32,36 @@ def check_bags(bags: list[Path]) -> None:
             raise ConfigError(f"{bag} is not a rosbag2 bag (no metadata.yaml and no storage files)")
 
 
+def read_records(
+    paths: Sequence[str | Path], topic: str = TRIALS_TOPIC, typestore: Typestore | None = None
+) -> list[TrialRecord]:
+    """Every trial on `topic` in the given bags, deduplicated across overlapping bags.
+
+    Each bag is read with the message definitions it was recorded with (a run's bags can span a change to
+    GraspTrial: one reader over all of them would read every bag with the first one's). typestore defaults to
+    cassl_typestore() (Jazzy + cassl_msgs)."""
+    from rosbags.highlevel import AnyReader
+
+    from cassl_learner.datasets import deduplicate, record_from_message
+
+    records = []
+    for path in paths:
+        with AnyReader([Path(path)], default_typestore=typestore or cassl_typestore()) as reader:
+            connections = [c for c in reader.connections if c.topic == topic]
+            for connection, _, raw in reader.messages(connections=connections):
+                records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
+    return deduplicate(records)
+
+
 def load_trials(bags: list[Path]) -> list[TrialRecord]:
     """The trial records of the bags, deduplicated; ConfigError with a one-line reason for a bad bag."""
     from rosbags.highlevel import AnyReaderError
 
-    from cassl_learner.datasets import DatasetError, load_bags
+    from cassl_learner.datasets import DatasetError
 
     check_bags(bags)
     try:
-        return load_bags(bags)
+        return read_records(bags)
     except (AnyReaderError, OSError) as e:
         raise ConfigError(f"cannot read {', '.join(map(str, bags))}: {e}") from None
     except DatasetError as e:
@@ -48,9 +74,9 @@ def write_trials(path: Path, trials, close: bool = True) -> None:
     from rclpy.serialization import serialize_message
 
     writer = BagWriter(path)
-    writer.add_topic("/cassl/trials", "cassl_msgs/msg/GraspTrial")
+    writer.add_topic(TRIALS_TOPIC, "cassl_msgs/msg/GraspTrial")
     for trial in trials:
-        writer.write("/cassl/trials", 1_000_000 * (trial.trial_id + 1), serialize_message(trial))
+        writer.write(TRIALS_TOPIC, 1_000_000 * (trial.trial_id + 1), serialize_message(trial))
     if close:
         writer.close()
     else:

@@ -11,7 +11,7 @@ from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from cassl.bag.typestore import cassl_typestore
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 

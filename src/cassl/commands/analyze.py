@@ -28,8 +28,8 @@ import numpy as np
 import yaml
 
 from cassl.bag.trials import load_trials
-from cassl.errors import ConfigError
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
+from cassl_base.errors import ConfigError
 from cassl_learner.controls import NAMES
 
 if TYPE_CHECKING:  # the learner (torch, SALib) is imported when a command runs, not when the CLI starts

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

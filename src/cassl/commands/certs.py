@@ -11,9 +11,9 @@ import argparse
 import re
 from pathlib import Path
 
-from cassl.errors import ConfigError
 from cassl.launch.split import names
 from cassl.launch.tls import make_credentials
+from cassl_base.errors import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

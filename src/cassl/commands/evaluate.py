@@ -11,8 +11,8 @@ import argparse
 from pathlib import Path
 
 from cassl.commands.run import add_graph_arguments, run_graph
-from cassl.errors import ConfigError
 from cassl.experiment.profile import load_profile
+from cassl_base.errors import ConfigError
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 
 

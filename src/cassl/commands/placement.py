@@ -12,8 +12,8 @@ from __future__ import annotations
 import argparse
 import signal
 
-from cassl.errors import ConfigError
 from cassl.experiment.objects import SPLITS, object_splits
+from cassl_base.errors import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

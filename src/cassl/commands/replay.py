@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from cassl.bag.trials import check_bags
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 CAMERA_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CameraInfo")
 

@@ -23,7 +23,7 @@ import json
 import sys
 from pathlib import Path
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -19,7 +19,6 @@ import sys
 from pathlib import Path
 
 from cassl.commands.report import write_report
-from cassl.errors import ConfigError
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
 from cassl.launch.graph import load_graph
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
@@ -27,6 +26,7 @@ from cassl.launch.robots import robot_count, robot_namespaces, with_robots
 from cassl.launch.split import add_split_arguments, this_host
 from cassl.recorder_node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
+from cassl_base.errors import ConfigError
 
 GRAPHS = PROFILE_DIR.parent / "graphs"  # cassl.yaml: the simulated robots; fetch.yaml: a real Fetch
 RELAUNCH_LIMIT = RESPAWN_LIMIT

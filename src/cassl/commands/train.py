@@ -14,8 +14,8 @@ import argparse
 from pathlib import Path
 
 from cassl.bag.trials import load_trials
-from cassl.errors import ConfigError
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
+from cassl_base.errors import ConfigError
 
 TRUNKS = ("compact", "alexnet", "efficientnet_lite0")
 

@@ -13,9 +13,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
 from cassl.demo.pattern import camera_matrix, pattern_frame
-from cassl.errors import ConfigError, NodeFinished
-from cassl.image_conversion import camera_info_msg, to_image_msg
-from cassl.ros_time import time_msg
+from cassl_base.errors import ConfigError, NodeFinished
+from cassl_base.image_conversion import camera_info_msg, to_image_msg
+from cassl_base.ros_time import time_msg
 
 ACK_TIMEOUT = 10.0  # s a finished camera waits for its last frames to be delivered
 

@@ -13,8 +13,9 @@ import math
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from cassl.errors import ConfigError
-from cassl.image_conversion import from_image_msg, to_image_msg
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.errors import ConfigError
+from cassl_base.image_conversion import from_image_msg, to_image_msg
 from cassl_msgs.msg import GraspControls, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 
@@ -34,7 +35,7 @@ class PolicyEcho(Node):
             theta=values[0], alpha=values[1], beta=values[2], height=values[3], mode=int(values[4]), force=values[5],
             bins=[GraspControls.BIN_NONE] * 6,
         )
-        self.trials = self.create_publisher(GraspTrial, "/cassl/trials", TRIAL_QOS)
+        self.trials = self.create_publisher(GraspTrial, TRIALS_TOPIC, TRIAL_QOS)
         self.service = self.create_service(GetGraspPolicy, "policy/get_grasp", self.answer)
         self.next_trial = 0
 

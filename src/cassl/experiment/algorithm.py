@@ -25,7 +25,7 @@ import numpy as np
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.profile import Profile
 from cassl.experiment.steps import Progress, Sampling, Steps, TrialExecutor
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner.curriculum import Curriculum, fixed_order, rank
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import Design, sobol_design

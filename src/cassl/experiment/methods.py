@@ -27,7 +27,7 @@ import numpy as np
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner.curriculum import Curriculum, fixed_order, importance_first, rank
 from cassl_learner.sensitivity import Indices
 

@@ -7,8 +7,8 @@ from functools import lru_cache
 
 import yaml
 
-from cassl.errors import ConfigError
 from cassl.experiment.profile import PROFILE_DIR
+from cassl_base.errors import ConfigError
 
 OBJECTS_FILE = PROFILE_DIR.parent / "objects.yaml"
 SPLITS = ("train", "set_a", "set_b", "set_c")

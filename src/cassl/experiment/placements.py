@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 from cassl.experiment.plan import COMPASS, PlannedTrial
 from cassl.experiment.profile import StudySettings
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cassl.experiment.profile import Profile
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 
 COMPASS = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
 

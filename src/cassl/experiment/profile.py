@@ -33,7 +33,7 @@ from pathlib import Path
 
 import yaml
 
-from cassl.errors import ConfigError
+from cassl_base.errors import ConfigError
 from cassl_learner.controls import NAMES
 from cassl_learner.network import NetworkConfig
 from cassl_learner.surrogates import SURROGATES

@@ -38,7 +38,7 @@ from cassl.experiment.placements import Placement, evaluation_placements, evalua
 from cassl.experiment.plan import PlannedTrial, experiment_plan
 from cassl.experiment.profile import Profile
 from cassl.experiment.steps import Sampling, Steps, TrialExecutor
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 from cassl_learner.baselines import modal_bins, save_constant_policy
 from cassl_learner.datasets import TrialRecord, design_outcomes
 from cassl_learner.design import sobol_design

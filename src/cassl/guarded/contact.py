@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.robot.description import TCP_TIP_REACH
+from cassl_base.description import TCP_TIP_REACH
 
 
 @dataclass(frozen=True)

@@ -23,11 +23,11 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from cassl.errors import ConfigError
 from cassl.guarded.contact import ContactConfig, ContactWatch, on_table
 from cassl.orchestrator.calls import SafeActionClient, wait_future
-from cassl.robot import description as rd
-from cassl.robot.workcell import TABLE_HEIGHT
+from cassl_base import description as rd
+from cassl_base.errors import ConfigError
+from cassl_base.workcell import TABLE_HEIGHT
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_planner.chain import tcp_chain
 from control_msgs.action import FollowJointTrajectory

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import yaml
 
-from cassl.errors import ConfigError
 from cassl.node_registry import node_target
+from cassl_base.errors import ConfigError
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 NODE_KEYS = {"name", "node", "params", "parameters", "namespace", "remap", "required", "respawn", "respawn_delay"}

@@ -29,9 +29,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from cassl.errors import EXIT_DISK_FULL, ConfigError
 from cassl.launch.graph import Graph, NodeSpec
 from cassl.ros_env import remove_stale_shared_memory
+from cassl_base.errors import EXIT_DISK_FULL, ConfigError
 
 PR_SET_PDEATHSIG = 1
 RESPAWN_LIMIT, RESPAWN_WINDOW = 5, 600.0

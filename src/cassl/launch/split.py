@@ -15,10 +15,10 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from cassl.errors import ConfigError
 from cassl.launch import tls
 from cassl.launch.graph import Graph
 from cassl.ros_env import HostLink
+from cassl_base.errors import ConfigError
 
 
 def add_split_arguments(parser: argparse.ArgumentParser) -> None:

@@ -15,8 +15,8 @@ import ssl
 import subprocess
 from pathlib import Path
 
-from cassl.errors import ConfigError
 from cassl.launch.graph import Graph
+from cassl_base.errors import ConfigError
 
 CREDENTIALS = ("ca.pem", "cert.pem", "key.pem")  # what a host's folder holds: the CA's certificate, its own
 PORTS_PER_DOMAIN = 32

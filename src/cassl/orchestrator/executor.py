@@ -23,7 +23,7 @@ from cassl.orchestrator.failures import NodeTimeout
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.robot_client import RobotClient, Timeouts
 from cassl.orchestrator.trial import run_grasp_trial
-from cassl.robot.judge import JudgeConfig
+from cassl_base.judge import JudgeConfig
 from cassl_learner.datasets import TrialRecord, record_from_message
 
 

@@ -7,7 +7,7 @@ study_seeds, sessions seed_S/UNIT), checkpoint (for evaluate), bag_dir (under ru
 current_bag (the bag the recorder of this launch writes, not read back), robots (the robots' namespaces:
 [""] for the one robot of the root namespace, ["/robot_0", "/robot_1", ...] for several), timeout_* (seconds
 per try of each call), replan_budget, startup_timeout and judge (scene: the sim's truth; sensed: what a
-real robot senses, cassl.robot.judge).
+real robot senses, cassl_base.judge).
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
 Algorithm 1 with a RobotPool of one GraphExecutor per robot; the executor keeps spinning the client
 callbacks meanwhile. When it returns, a timer raises NodeFinished(0); on an exception, the error is logged
@@ -24,7 +24,6 @@ from pathlib import Path
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from cassl.errors import ConfigError, NodeFinished
 from cassl.experiment.algorithm import Algorithm1
 from cassl.experiment.methods import check_methods
 from cassl.experiment.objects import object_splits
@@ -38,9 +37,9 @@ from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.robot_client import JUDGES, Timeouts
 from cassl.orchestrator.robots import RobotPool
-from cassl.robot.codes import Phase
+from cassl_base.codes import TRIALS_TOPIC, Phase
+from cassl_base.errors import ConfigError, NodeFinished
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
-from cassl_learner.datasets import TRIALS_TOPIC
 from cassl_msgs.msg import GraspTrial
 
 TASKS = ("experiment", "collect", "evaluate", "study")

@@ -12,8 +12,8 @@ from sensor_msgs.msg import Image, RegionOfInterest
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
-from cassl.image_conversion import from_image_msg, to_image_msg
-from cassl.ros_time import time_msg
+from cassl_base.image_conversion import from_image_msg, to_image_msg
+from cassl_base.ros_time import time_msg
 from cassl_learner import samplers
 from cassl_learner.controls import CONTROLS, message_fields
 from cassl_msgs.msg import GraspControls, GraspTrial

@@ -12,7 +12,7 @@ calls, timeouts and outcomes).
   move            arm_controller/follow_joint_trajectory (control_msgs), or guarded_move, which stops on contact
   close           gripper/gripper_cmd (control_msgs GripperCommand) and the hand's status published after it
   held            `scene`: did the object rise (sim_world /sim/scene, the sim's truth); `sensed`: what a real
-                  robot senses (cassl.robot.judge: the hand's status and the depth where the object stood)
+                  robot senses (cassl_base.judge: the hand's status and the depth where the object stood)
 
 A robot's topics, services and actions live under its namespace (`/robot_i`, or the root for a graph of one
 robot); the policy server is shared. Every call has its timeout per try and the profile's retries; a node that
@@ -36,20 +36,19 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
-from cassl.image_conversion import depth_metres
 from cassl.orchestrator import records
 from cassl.orchestrator.calls import Caller, SafeActionClient
 from cassl.orchestrator.failures import NodeTimeout, Rejected, TrialFailed
 from cassl.orchestrator.sensors import Sensors
 from cassl.orchestrator.trial import Decision, Moved, Seen
-from cassl.perception.geometry import Camera
-from cassl.robot import description as rd
-from cassl.robot.camera import Intrinsics
-from cassl.robot.codes import PolicyMode
-from cassl.robot.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES
-from cassl.robot.judge import JudgeConfig, judge, moved_share, object_mask
-from cassl.robot.motion import LIFT_HEIGHT
-from cassl.ros_time import duration_msg, time_msg, to_seconds
+from cassl_base import description as rd
+from cassl_base.camera import Camera, Intrinsics
+from cassl_base.codes import PolicyMode
+from cassl_base.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES
+from cassl_base.image_conversion import depth_metres
+from cassl_base.judge import JudgeConfig, judge, moved_share, object_mask
+from cassl_base.motion import LIFT_HEIGHT
+from cassl_base.ros_time import duration_msg, time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.controls import values_of
 from cassl_msgs.action import ExecuteTrajectory
@@ -356,7 +355,7 @@ class RobotClient:
         return max((p.position.z for p in scene.poses), default=placed_z) - placed_z
 
     def _sensed_verdict(self, seen: Seen):
-        """The `sensed` judge (cassl.robot.judge) after the hold: the fingers the hand's status calls stopped
+        """The `sensed` judge (cassl_base.judge) after the hold: the fingers the hand's status calls stopped
         on something, and how much of the object's place on the table reads another depth in a frame; both
         published after the lift's result came."""
         t = self.timeouts

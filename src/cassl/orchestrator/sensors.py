@@ -15,7 +15,7 @@ from collections import OrderedDict
 
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
-from cassl.ros_time import to_seconds
+from cassl_base.ros_time import to_seconds
 from cassl_msgs.msg import DetectedObjects
 from robotiq_3f_interfaces.msg import Status
 

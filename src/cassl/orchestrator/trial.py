@@ -27,9 +27,9 @@ from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
 from cassl.orchestrator.records import yaw_pose
-from cassl.robot.camera import Intrinsics
-from cassl.robot.hand import effort_of
-from cassl.robot.workcell import WORKSPACE, canonical_yaw
+from cassl_base.camera import Intrinsics
+from cassl_base.hand import effort_of
+from cassl_base.workcell import WORKSPACE, canonical_yaw
 from cassl_learner import samplers
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_planner import cartesian

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from cassl.perception.geometry import Camera
+from cassl_base.camera import Camera
 
 
 @dataclass

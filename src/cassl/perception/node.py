@@ -26,16 +26,16 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, RegionOfInterest
 
-from cassl.errors import ConfigError
-from cassl.image_conversion import depth_metres, from_image_msg, to_image_msg
 from cassl.perception.background import ForegroundConfig
 from cassl.perception.detection import DetectionConfig
-from cassl.perception.geometry import Camera
 from cassl.perception.pipeline import Perception, draw
-from cassl.robot.description import camera_pose
+from cassl_base.camera import Camera
+from cassl_base.description import camera_pose
+from cassl_base.errors import ConfigError
+from cassl_base.image_conversion import depth_metres, from_image_msg, to_image_msg
+from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.msg import DetectedObject, DetectedObjects
 from cassl_msgs.srv import LearnBackground
-from cassl_planner.chain import quaternion_matrix
 
 PENDING_FRAMES = 10  # unmatched RGB or depth images kept while waiting for their partner
 RECENT_EXTRA = 3  # pairs kept beyond background_frames, for a learn request's `after`

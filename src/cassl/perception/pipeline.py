@@ -8,7 +8,7 @@ import numpy as np
 
 from cassl.perception.background import BackgroundModel, ForegroundConfig
 from cassl.perception.detection import Detection, DetectionConfig, TablePlane, detect, fit_table
-from cassl.perception.geometry import Camera
+from cassl_base.camera import Camera
 
 
 class Perception:

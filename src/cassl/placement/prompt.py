@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from cassl.robot.workcell import COMPASS, WORKSPACE
+from cassl_base.workcell import COMPASS, WORKSPACE
 
 PLACE, CLEAR, RESET = "place", "clear", "reset"
 SKIP = "skip"

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl.image_conversion import from_image_msg
-from cassl.robot.codes import PolicyMode
+from cassl_base.codes import PolicyMode
+from cassl_base.image_conversion import from_image_msg
 from cassl_learner import samplers
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 from cassl_learner.controls import NAMES, index_of

@@ -9,7 +9,7 @@ from matplotlib.figure import Figure
 
 from cassl.report.run_folder import Trial
 from cassl.report.summary import outcome_name
-from cassl.robot.codes import Outcome, Phase
+from cassl_base.codes import Outcome, Phase
 
 FIGURES = ("learning_curve.png", "outcomes.png", "sensitivity.png", "evaluation.png")
 DPI = 120

@@ -3,7 +3,7 @@ object's orientation (ROS-free; from evaluation trials).
 
 - Bin usage, per control: how many bins were chosen over the placements and how often the most frequent one was.
   A policy that ignores the image chooses one bin per control whatever the object.
-- Theta against the object: the closing direction's yaw, pi/2 - theta (cassl.robot.grasp_pose), against the object's
+- Theta against the object: the closing direction's yaw, pi/2 - theta (cassl_base.grasp_pose), against the object's
   placed yaw, per object. Footprints and the closing line are symmetric under a half turn, so both angles are
   axial: the correlation is Jammalamadaka and SenGupta's circular coefficient of the doubled angles, which no
   object-specific offset (a mesh's own yaw 0) changes; 1 when the hand turns with the object.

@@ -9,15 +9,15 @@ from pathlib import Path
 from cassl.experiment.study import session_name
 from cassl.report.study_figures import DPI, montage
 from cassl.report.study_summary import REFERENCE
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
 
 
 def write_montages(study_dir: Path, seeds: Sequence[int]) -> None:
     """seed_S/montage.png for each replicate whose records are in study_dir/bags (kept as is when there are
     none, as in a committed copy)."""
     from cassl.bag.trials import load_trials
-    from cassl.errors import ConfigError
     from cassl.report.run_folder import closed_bags
+    from cassl_base.errors import ConfigError
 
     try:
         records = load_trials(closed_bags(study_dir / "bags", []))

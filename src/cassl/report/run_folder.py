@@ -15,9 +15,9 @@ import yaml
 from cassl.bag.recover import needs_recovery
 from cassl.bag.trials import load_trials
 from cassl.bag.typestore import cassl_typestore
-from cassl.errors import ConfigError
 from cassl.orchestrator.bags import RECOVERED
-from cassl_learner.datasets import TRIALS_TOPIC
+from cassl_base.codes import TRIALS_TOPIC
+from cassl_base.errors import ConfigError
 
 TIMES = ("perception", "policy", "planning", "execution", "total")  # GraspTrial.<name>_time
 RESULTS = {  # run-folder JSON file -> what its absence means

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl.errors import ConfigError
 from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import read_json
 from cassl.report.stats import mean_interval, paired_difference, rate_with_interval
+from cassl_base.errors import ConfigError
 from cassl_learner.controls import NAMES
 
 REFERENCE = "cassl"

@@ -7,10 +7,10 @@ from collections import Counter
 from functools import lru_cache
 
 from cassl.bag.typestore import cassl_typestore
-from cassl.errors import ConfigError
 from cassl.report.image_dependence import Choice, image_dependence
 from cassl.report.run_folder import TIMES, RunFolder, Trial
-from cassl.robot.codes import Phase
+from cassl_base.codes import Phase
+from cassl_base.errors import ConfigError
 
 
 @lru_cache(maxsize=None)

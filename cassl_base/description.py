@@ -3,7 +3,7 @@
 Kinematics are Fetch's published joint origins and limits (base_link -> torso -> 7-DOF arm -> gripper_axis,
 plus the head camera frames); collision shapes are primitives. The torso and head joints are fixed at
 `TORSO_LIFT`, `HEAD_PAN`, `HEAD_TILT` (the experiment moves only the arm and the hand). The stock parallel
-gripper is replaced by a Robotiq-3-finger-like hand mounted at `gripper_axis` (cassl.robot.hand: its modes;
+gripper is replaced by a Robotiq-3-finger-like hand mounted at `gripper_axis` (cassl_base.hand: its modes;
 cassl_sim.gripper: the sim's control model of it). This is the robot, not the simulator: the sim builds its
 body from `urdf()`, the planner its collision world and IK, and perception takes the head camera's
 extrinsics from `camera_pose()` (on a real robot, from the robot's own description or parameters).

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from enum import IntEnum
 
+TRIALS_TOPIC = "/cassl/trials"  # where the orchestrator publishes every trial's GraspTrial (and bags hold them)
+
 
 class Phase(IntEnum):
     """GraspTrial.PHASE_*: which part of Algorithm 1 a trial belongs to."""

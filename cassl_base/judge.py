@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cassl.perception.geometry import Camera
+from cassl_base.camera import Camera
 
 
 @dataclass(frozen=True)
