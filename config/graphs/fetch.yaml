@@ -18,7 +18,7 @@
 # tilt HEAD_TILT): point the head there, or set the planner's and perception's camera parameters; measure your
 # table's height for guarded_move and the planner. Success is judged from the hand's status and the depth where
 # the object stood (judge: sensed); a person's placement may take up to timeout_placement seconds.
-# Remaps for other driver names go under a node's `remap:` (see docs/orchestrator.md, "On a real Fetch").
+# Remaps for other driver names go under a node's `remap:` (see docs/real_robot.md).
 nodes:
   - name: recorder            # first to start, last to stop: it sees every trial record
     node: recorder

@@ -7,7 +7,7 @@ logs/ and the nodes' params/. Running the same command again after a kill resume
 the profile, the trials already done are read back from the bags and finished checkpoints are reused.
 The sim, perception, planner and policy nodes are respawned when they crash (the graph file's `respawn`);
 when the recorder or the orchestrator is killed, the whole graph is launched again, which resumes the same
-way (at most RELAUNCH_LIMIT times in RESPAWN_WINDOW seconds). When it finishes, it writes RUN_DIR/report/
+way (at most 5 times in 10 minutes). When it finishes, it writes RUN_DIR/report/
 (`cassl report`: tables and plots). Exit code: the launcher's (0 when it finished).
 """
 
