@@ -112,7 +112,7 @@ def bad_bags(tmp_path):
         (tmp_path / "missing", "no such bag"),
         (unclosed, f"{unclosed} was not closed (its recorder was killed): run `cassl bag recover {unclosed}`"),
         (corrupt, f"cannot read {corrupt}"),
-        (later, "no sensitivity trials (phase PHASE_SENSITIVITY with a design row) in the bags"),
+        (later, "no sensitivity trials (GraspTrial.PHASE_SENSITIVITY with a design row) in the bags"),
         (lucky, "all 28 labelled trials succeeded: the outcomes have no variance"),
     ]
 

@@ -1,6 +1,6 @@
 """Sensitivity indices and curriculum from the trial records in bags: `cassl analyze BAGS... [--out FILE]`.
 
-Takes the trials of phase Phase.SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
+Takes the trials of phase GraspTrial.PHASE_SENSITIVITY with a design row (GraspTrial.design_row) from /cassl/trials,
 puts their outcomes in design order (not labelled or missing rows count as NaN: their base samples are
 dropped), runs SALib's Sobol analysis (S1, ST, S2 with 95% bootstrap half-widths) and ranks the controls
 by Eqn. 2. With --source surrogate (--surrogate) it also fits a logistic surrogate to the same trials,
@@ -105,7 +105,7 @@ def sensitivity_trials(records: list[TrialRecord], session: str | None) -> list[
     if session is not None:
         trials = [r for r in trials if r.session == session]
     if not trials:
-        raise ConfigError("no sensitivity trials (phase Phase.SENSITIVITY with a design row) in the bags"
+        raise ConfigError("no sensitivity trials (GraspTrial.PHASE_SENSITIVITY with a design row) in the bags"
                           + (f" for session {session!r}" if session is not None else ""))
     sessions = sorted({r.session for r in trials})
     if len(sessions) > 1:

@@ -1,6 +1,6 @@
 """Train a policy checkpoint on the trial records in bags: `cassl train BAGS... --out model.pt`.
 
-Trains on every labelled trial of /cassl/trials except evaluation trials (phase Phase.EVALUATION), of
+Trains on every labelled trial of /cassl/trials except evaluation trials (GraspTrial.PHASE_EVALUATION), of
 stages 0..K (--stage K; default: the highest stage in the bags), with the newest stage's trials drawn
 2.5x as often as older ones (paper section IV). --init fine-tunes a previous checkpoint (its network is
 kept); otherwise a new network (--trunk, --input-size) starts from scratch. Validation is split by
