@@ -179,7 +179,9 @@ class RobotClient:
                 f"{ns} gripper action": self.gripper.server_is_ready(),
                 f"{ns}/gripper/change_grasping_mode": self.grasping_mode.service_is_ready(),
                 f"{ns}/joint_states": s.joints is not None,
-                f"{ns} camera_info": s.info is not None}
+                f"{ns} camera_info": s.info is not None,
+                f"{ns} camera images": bool(s.rgb) and bool(s.depth)}  # not only the small messages: over a
+        # slow link (TLS between hosts) the images can start to flow seconds after everything else
 
     def streams_current(self) -> dict[str, bool]:
         """After a respawn: a camera frame, and perception's detections of a frame of the camera as it is now
