@@ -11,10 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cassl.bag.trials import check_bags
-from cassl.bag.typestore import cassl_typestore
-from cassl_base.codes import TRIALS_TOPIC
-from cassl_base.errors import ConfigError
+from cassl.bag.trials import check_bags, read_errors, trial_messages
 
 IGNORED = {"session", "robot", "header.stamp", "object_crop.header.stamp", "perception_time", "policy_time",
            "planning_time", "execution_time", "total_time"}
@@ -40,22 +37,13 @@ def flatten(msg, prefix: str = "") -> Iterator[tuple[str, object]]:
 
 def trials_by_id(bags: list[Path]) -> dict[int, dict[str, object]]:
     """The compared fields of every trial in the bags, by trial id."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-
     check_bags(bags)
     out = {}
-    for bag in bags:  # each with the definitions it was recorded with
-        try:
-            with AnyReader([bag], default_typestore=cassl_typestore()) as reader:
-                connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-                for connection, _, raw in reader.messages(connections=connections):
-                    msg = reader.deserialize(raw, connection.msgtype)
-                    fields = {k: v for k, v in flatten(msg)
-                              if not any(k == i or k.startswith(i + ".") for i in IGNORED)}
-                    fields["failure_detail"] = SECONDS.sub("_ s", fields["failure_detail"])
-                    out[msg.trial_id] = fields
-        except (AnyReaderError, OSError) as e:
-            raise ConfigError(f"cannot read {bag}: {e}") from None
+    with read_errors(bags):
+        for msg, _ in trial_messages(bags):
+            fields = {k: v for k, v in flatten(msg) if not any(k == i or k.startswith(i + ".") for i in IGNORED)}
+            fields["failure_detail"] = SECONDS.sub("_ s", fields["failure_detail"])
+            out[msg.trial_id] = fields
     return out
 
 

@@ -3,7 +3,8 @@ and written from GraspTrial messages (tools that convert data, tests)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -32,40 +33,48 @@ def check_bags(bags: list[Path]) -> None:
             raise ConfigError(f"{bag} is not a rosbag2 bag (no metadata.yaml and no storage files)")
 
 
-def read_records(
-    paths: Sequence[str | Path], topic: str = TRIALS_TOPIC, typestore: Typestore | None = None
-) -> list[TrialRecord]:
-    """Every trial on `topic` in the given bags, deduplicated across overlapping bags.
+def trial_messages(bags: Sequence[str | Path], typestore: Typestore | None = None) -> Iterator[tuple[object, int]]:
+    """Every GraspTrial message on /cassl/trials in the bags, with its log time [ns], in bag order.
 
     Each bag is read with the message definitions it was recorded with (a run's bags can span a change to
     GraspTrial: one reader over all of them would read every bag with the first one's). typestore defaults to
     cassl_typestore() (Jazzy + cassl_msgs)."""
     from rosbags.highlevel import AnyReader
 
+    for path in bags:
+        with AnyReader([Path(path)], default_typestore=typestore or cassl_typestore()) as reader:
+            connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
+            for connection, log_time, raw in reader.messages(connections=connections):
+                yield reader.deserialize(raw, connection.msgtype), log_time
+
+
+def read_records(bags: Sequence[str | Path], typestore: Typestore | None = None) -> list[TrialRecord]:
+    """Every trial in the given bags as a TrialRecord, deduplicated across overlapping bags."""
     from cassl_learner.datasets import deduplicate, record_from_message
 
-    records = []
-    for path in paths:
-        with AnyReader([Path(path)], default_typestore=typestore or cassl_typestore()) as reader:
-            connections = [c for c in reader.connections if c.topic == topic]
-            for connection, _, raw in reader.messages(connections=connections):
-                records.append(record_from_message(reader.deserialize(raw, connection.msgtype)))
-    return deduplicate(records)
+    return deduplicate(record_from_message(msg) for msg, _ in trial_messages(bags, typestore))
 
 
-def load_trials(bags: list[Path]) -> list[TrialRecord]:
-    """The trial records of the bags, deduplicated; ConfigError with a one-line reason for a bad bag."""
+@contextmanager
+def read_errors(bags: list[Path]) -> Iterator[None]:
+    """Reading the bags: ConfigError with a one-line reason for an unreadable bag or invalid records."""
     from rosbags.highlevel import AnyReaderError
 
     from cassl_learner.datasets import DatasetError
 
-    check_bags(bags)
     try:
-        return read_records(bags)
+        yield
     except (AnyReaderError, OSError) as e:
         raise ConfigError(f"cannot read {', '.join(map(str, bags))}: {e}") from None
     except DatasetError as e:
         raise ConfigError(str(e)) from None
+
+
+def load_trials(bags: list[Path]) -> list[TrialRecord]:
+    """The trial records of the bags, deduplicated; ConfigError with a one-line reason for a bad bag."""
+    check_bags(bags)
+    with read_errors(bags):
+        return read_records(bags)
 
 
 def write_trials(path: Path, trials, close: bool = True) -> None:

@@ -164,7 +164,7 @@ class RobotClient:
         self.hand = ThreadPoolExecutor(1, thread_name_prefix=f"gripper{ns.replace('/', '_')}")  # beside the arm
         self.camera_position, self.camera_rotation = rd.camera_pose()
         self.background_stale = True  # learned on the first trial, and again after a detection other than one object
-        self._closed = self._lifted = 0  # wall time [ns] the close's and the last motion's results came
+        self._closed = self._moved = 0  # wall time [ns] the close's and the last motion's results came
 
     # ---- the graph ----------------------------------------------------------------------------------------
     def ready(self) -> dict[str, bool]:
@@ -304,7 +304,7 @@ class RobotClient:
         finally:
             if opening is not None:
                 opening.result()
-        self._lifted = time.time_ns()
+        self._moved = time.time_ns()
         if code == ARM_COLLISION:
             raise TrialFailed(GraspTrial.OUTCOME_COLLISION, f"{message} {what}")
         if code == ARM_ERROR or (code == ARM_OFF_GOAL and not may_stop):
@@ -361,8 +361,8 @@ class RobotClient:
         on something, and how much of the object's place on the table reads another depth in a frame; both
         published after the lift's result came."""
         t = self.timeouts
-        status = self.sensors.hand_status_published_after(self._lifted, t.gripper)
-        after = self.sensors.depth_published_after(self._lifted, t.detection)
+        status = self.sensors.hand_status_published_after(self._moved, t.gripper)
+        after = self.sensors.depth_published_after(self._moved, t.detection)
         if status is None or after is None:
             raise NodeTimeout(f"no {self.namespace}/gripper/status or depth frame after the lift within "
                               f"{max(t.gripper, t.detection):g} s")

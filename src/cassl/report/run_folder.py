@@ -13,8 +13,7 @@ from pathlib import Path
 import yaml
 
 from cassl.bag.recover import needs_recovery
-from cassl.bag.trials import load_trials
-from cassl.bag.typestore import cassl_typestore
+from cassl.bag.trials import check_bags, read_errors, trial_messages
 from cassl.orchestrator.bags import RECOVERED
 from cassl_base.codes import TRIALS_TOPIC
 from cassl_base.errors import ConfigError
@@ -92,20 +91,19 @@ def closed_bags(bag_dir: Path, warnings: list[str]) -> list[Path]:
 
 def read_trials(bags: list[Path]) -> list[Trial]:
     """The trials of the bags, deduplicated and sorted by (session, trial id), with their stamps and timings."""
-    from rosbags.highlevel import AnyReader
+    from cassl_learner.datasets import deduplicate, record_from_message
 
-    records = load_trials(bags)  # validates the records; ConfigError for a bad bag
+    check_bags(bags)
+    found, details = [], {}  # details: what TrialRecord leaves out (dimension, receive time, timings, robot)
+    with read_errors(bags):  # one pass: each message validated as a record and its details kept
+        for msg, log_time in trial_messages(bags):
+            found.append(record_from_message(msg))
+            details[str(msg.session), int(msg.trial_id)] = (
+                str(msg.dimension), log_time * 1e-9,
+                {name: float(getattr(msg, f"{name}_time")) for name in TIMES}, str(msg.robot))
+        records = deduplicate(found)
     if not records:
         raise ConfigError(f"no trial records on {TRIALS_TOPIC} in {', '.join(map(str, bags))}")
-    details = {}  # what TrialRecord leaves out: dimension, receive time, timings, robot
-    for bag in bags:  # each with the definitions it was recorded with
-        with AnyReader([bag], default_typestore=cassl_typestore()) as reader:
-            connections = [c for c in reader.connections if c.topic == TRIALS_TOPIC]
-            for connection, log_time, raw in reader.messages(connections=connections):
-                msg = reader.deserialize(raw, connection.msgtype)
-                details[str(msg.session), int(msg.trial_id)] = (
-                    str(msg.dimension), log_time * 1e-9,
-                    {name: float(getattr(msg, f"{name}_time")) for name in TIMES}, str(msg.robot))
     trials = []
     for r in records:
         dimension, recorded, times, robot = details[r.key]
