@@ -4,28 +4,17 @@ joint would pass JOINT_SPEED_SHARE of its velocity limit."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from cassl_base import description as rd
 from cassl_base.motion import APPROACH_SPEED, HOLD_TIME, LIFT_HEIGHT, LIFT_SPEED, TABLE_BACKOFF
 from cassl_planner.grasp import GraspPoses
 from cassl_planner.ik import ArmIK, line_waypoints
+from cassl_planner.joint_trajectory import Trajectory
 
 LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
 SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """A timed joint trajectory of the arm (ARM_JOINTS order): times from 0 [s], positions (n, 7) and, where
-    the planner gave them, velocities (n, 7; empty otherwise)."""
-
-    times: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 7)))
 
 
 def timed_line(ik: ArmIK, waypoints: np.ndarray, speed: float) -> Trajectory:

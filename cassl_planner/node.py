@@ -18,16 +18,15 @@ import math
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl_base import description as rd
 from cassl_base.camera import Intrinsics
 from cassl_base.errors import ConfigError
-from cassl_base.ros_time import duration_msg
 from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.srv import PlanArm
 from cassl_planner import requests
 from cassl_planner.core import PlannerCore
+from cassl_planner.joint_trajectory import Trajectory, trajectory_msg
 from cassl_planner.obstacles import detection_box
 from cassl_planner.planning import PLANNERS
 
@@ -97,12 +96,7 @@ class PlannerNode(Node):
         response.message = result.message
         response.planning_time = float(result.planning_time)
         if result.code == requests.OK:
-            traj = JointTrajectory(joint_names=list(rd.ARM_JOINTS))
-            for t, q, qd in zip(result.times, result.positions, result.velocities):
-                traj.points.append(JointTrajectoryPoint(positions=[float(v) for v in q],
-                                                        velocities=[float(v) for v in qd],
-                                                        time_from_start=duration_msg(float(t))))
-            response.trajectory = traj
+            response.trajectory = trajectory_msg(Trajectory(result.times, result.positions, result.velocities))
         text = f"plan: {result.message} ({result.planning_time:.3f} s)"
         if result.code == requests.OK:
             self.get_logger().info(text)

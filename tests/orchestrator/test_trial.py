@@ -23,8 +23,8 @@ from cassl_base.workcell import canonical_yaw
 from cassl_learner import samplers
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_planner import cartesian
-from cassl_planner.cartesian import Trajectory
 from cassl_planner.ik import ArmIK
+from cassl_planner.joint_trajectory import Trajectory
 
 TRIAL = PlannedTrial(7, 0, 0, 3, "rand_010", 12345)
 VALUES = np.array([0.3, 0.05, -0.1, 0.5, 2.0, 40.0])  # theta alpha beta height mode force

@@ -32,7 +32,6 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
@@ -48,14 +47,14 @@ from cassl_base.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES
 from cassl_base.image_conversion import depth_metres
 from cassl_base.judge import JudgeConfig, judge, moved_share, object_mask
 from cassl_base.motion import LIFT_HEIGHT
-from cassl_base.ros_time import duration_msg, time_msg, to_seconds
+from cassl_base.ros_time import time_msg, to_seconds
 from cassl_learner import samplers
 from cassl_learner.controls import values_of
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import DetectedObjects, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LearnBackground, LoadPolicy, PlanArm, SceneCommand
-from cassl_planner.cartesian import Trajectory
 from cassl_planner.ik import ArmIK
+from cassl_planner.joint_trajectory import Trajectory, trajectory_msg, trajectory_of
 from control_msgs.action import FollowJointTrajectory, GripperCommand
 from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status
 from robotiq_3f_interfaces.srv import ChangeGraspingMode
@@ -95,24 +94,6 @@ def arm_positions(state: JointState) -> np.ndarray:
     """The 7 arm joints of a joint state, in ARM_JOINTS order."""
     names = list(state.name)
     return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
-
-
-def trajectory_msg(trajectory: Trajectory) -> JointTrajectory:
-    velocities = trajectory.velocities if len(trajectory.velocities) else [()] * len(trajectory.times)
-    points = [JointTrajectoryPoint(positions=[float(v) for v in q], velocities=[float(v) for v in qd],
-                                   time_from_start=duration_msg(float(t)))
-              for t, q, qd in zip(trajectory.times, trajectory.positions, velocities)]
-    return JointTrajectory(joint_names=list(rd.ARM_JOINTS), points=points)
-
-
-def trajectory_of(msg: JointTrajectory) -> Trajectory:
-    """A planner's JointTrajectory of the arm's joints (in any order) as a Trajectory."""
-    order = [list(msg.joint_names).index(j) for j in rd.ARM_JOINTS]
-    with_velocities = all(len(p.velocities) for p in msg.points)
-    return Trajectory(np.array([to_seconds(p.time_from_start) for p in msg.points]),
-                      np.array([[p.positions[i] for i in order] for p in msg.points]),
-                      np.array([[p.velocities[i] for i in order] for p in msg.points]) if with_velocities
-                      else np.zeros((0, 7)))
 
 
 def decision_of(response: GetGraspPolicy.Response) -> Decision:

@@ -33,9 +33,9 @@ from cassl_base.workcell import WORKSPACE, canonical_yaw
 from cassl_learner import samplers
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_planner import cartesian
-from cassl_planner.cartesian import Trajectory
 from cassl_planner.grasp import grasp_poses_at_pixel
 from cassl_planner.ik import ArmIK
+from cassl_planner.joint_trajectory import Trajectory
 
 PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
 TIMES = ("perception", "policy", "planning", "execution")  # what a trial's durations are summed under
