@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -83,7 +84,8 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
         connections = [c for c in reader.connections if c.topic == "/cassl/trials"]
         records = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections)]
     assert sorted(r.trial_id for r in records) == [t.trial_id for t in plan]  # every planned trial, once
-    assert any(r.success for r in records) and not all(r.success for r in records)  # the sim grasped through the link
+    details = Counter(r.failure_detail for r in records if not r.success)
+    assert any(r.success for r in records) and not all(r.success for r in records), details  # grasped through the link
     return {name: int(text.split("received ")[-1]) if "received " in text else -1 for name, text in heard.items()}
 
 

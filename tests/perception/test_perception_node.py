@@ -160,3 +160,15 @@ def test_learning_after_a_stamp_uses_exactly_the_frames_stamped_after_it(world, 
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
     assert all(len(m.objects) == 0 for m in received)  # the object is background now
     assert process.poll() is None
+
+
+def test_a_node_that_never_received_a_frame_exits_to_be_started_again(start_node, ros_node, spin_until):
+    """No camera at all: a learning request is left unanswered and the node exits 1 naming the streams (the
+    launcher respawns it; a node that has had frames answers a timeout instead, as above)."""
+    process = start_node("perception", params_file=CONFIG, parameters={"learn_timeout": 1.0})
+    learn = ros_node.create_client(LearnBackground, "/perception/learn_background")
+    assert spin_until(ros_node, learn.service_is_ready, 30), start_node.output(process)
+    future = learn.call_async(LearnBackground.Request())
+    assert spin_until(ros_node, lambda: process.poll() is not None, 15), start_node.output(process)
+    assert process.returncode == 1 and not future.done()
+    assert "no RGB-D frame since start (publishers: head_camera/rgb/image_raw 0" in start_node.output(process)

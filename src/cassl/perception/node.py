@@ -6,7 +6,9 @@ pairs after start (with `learn_on_start`) or after a call to the service percept
 (cassl_msgs/LearnBackground) are the empty-table background: the pairs stamped after the request's `after`
 (the last few pairs are kept, so pairs that came before the request count too: which frames are learned
 does not depend on when the request arrives), or the next ones when `after` is 0; the service answers
-once they are learned (or after `learn_timeout` s). From then on every pair gives one DetectedObjects
+once they are learned (or after `learn_timeout` s; a node that has not received one RGB-D pair since it
+started then exits 1 instead, naming the streams, so that the launcher starts it again: its subscriptions can
+stay deaf over a TCP link while every other node hears the camera). From then on every pair gives one DetectedObjects
 (header: the RGB stamp, frame base_link; bboxes in image pixels) and, with `publish_debug`,
 perception/debug_image (rgb8, the detections drawn). The camera pose in base_link comes from the robot
 model unless `camera_position` [x, y, z] and `camera_orientation` [x, y, z, w] (optical frame) are given
@@ -31,7 +33,7 @@ from cassl.perception.detection import DetectionConfig
 from cassl.perception.pipeline import Perception, draw
 from cassl_base.camera import Camera
 from cassl_base.description import camera_pose
-from cassl_base.errors import ConfigError
+from cassl_base.errors import ConfigError, NodeFinished
 from cassl_base.image_conversion import depth_metres, from_image_msg, to_image_msg
 from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.msg import DetectedObject, DetectedObjects
@@ -83,6 +85,7 @@ class PerceptionNode(Node):
         self.lock = threading.Lock()
         self.rgb: dict[tuple[int, int], Image] = {}
         self.depth: dict[tuple[int, int], Image] = {}
+        self.pairs = 0  # RGB-D pairs received since start
         qos = QoSProfile(depth=frame_queue, reliability=ReliabilityPolicy.RELIABLE)
         frames_group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(Image, "head_camera/rgb/image_raw", self._on_rgb, qos, callback_group=frames_group)
@@ -125,6 +128,7 @@ class PerceptionNode(Node):
         for old in [k for k in other if k < key]:  # older halves will never be matched now
             other.pop(old)
         rgb_msg, depth_msg = (msg, partner) if rgb_first else (partner, msg)
+        self.pairs += 1
         try:
             rgb = from_image_msg(rgb_msg, "rgb8")
             depth = depth_metres(depth_msg)
@@ -194,7 +198,18 @@ class PerceptionNode(Node):
                 self._learn_recent()  # frames that came before the request but after `after` count
         if self.learned.wait(self.learn_timeout):
             response.success, response.message = True, f"background learned from {self.frames} frames"
+        elif self.pairs == 0:
+            topics = ("head_camera/rgb/image_raw", "head_camera/depth_registered/image_raw",
+                      "head_camera/rgb/camera_info")
+            publishers = ", ".join(f"{t} {self.count_publishers(t)}" for t in topics)
+            self.get_logger().error(f"no RGB-D frame since start (publishers: {publishers}), none within "
+                                    f"{self.learn_timeout} s of a learning request: exiting to be started again")
+            self.create_timer(0.05, self._exit_deaf)  # the executor raises a callback's exception only once
+            raise NodeFinished(1)                      # another callback is ready: this one, unanswered
         else:
             response.success = False
             response.message = f"no {self.frames} RGB-D frames (with camera_info) within {self.learn_timeout} s"
         return response
+
+    def _exit_deaf(self) -> None:
+        raise NodeFinished(1)
