@@ -4,8 +4,10 @@ Each query puts a box object (4-12 cm tall) at a random spot of the sim's worksp
 uniformly over the paper's ranges (theta, alpha, beta, h_G), and asks for the pre-grasp pose from HOME:
 IK (collision-free, HOME-seeded, random restarts) first, then each planner plans from HOME to that same
 joint goal with the object as an obstacle the hand may touch and a second object nearby it may not.
-Planning time is OMPL's solve plus simplification; success rates count queries with an IK solution.
-Leaves with os._exit (OMPL 1.7.0). Usage: python benchmarks/planner.py [--queries 100] [--budget 2.0]
+Planning time is OMPL's solve plus simplification, checks the collision checks a solved search made; success
+rates count queries with an IK solution.
+Leaves with os._exit (OMPL 1.7.0). Usage: python benchmarks/planner.py [--queries 100] [--max-checks 20000]
+[--budget 5.0]
 [--planners EST,RRTConnect] [--goal-bias 0.5] [--range 1.0] [--seed 0]
 """
 from __future__ import annotations
@@ -55,7 +57,8 @@ def _query(rng: np.random.Generator) -> tuple[list[Box], np.ndarray, np.ndarray]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=100)
-    parser.add_argument("--budget", type=float, default=2.0)
+    parser.add_argument("--max-checks", type=int, default=PlannerConfig.max_checks)
+    parser.add_argument("--budget", type=float, default=PlannerConfig.time_budget, help="s, the search's guard")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--planners", default=",".join(PLANNERS))
     parser.add_argument("--goal-bias", type=float, default=PlannerConfig.goal_bias)
@@ -75,7 +78,8 @@ def main() -> None:
             ik_failures += 1
         else:
             goals.append((boxes, result.q))
-    report = {"queries": args.queries, "budget_s": args.budget, "seed": args.seed, "goal_bias": args.goal_bias,
+    report = {"queries": args.queries, "max_checks": args.max_checks, "budget_s": args.budget, "seed": args.seed,
+              "goal_bias": args.goal_bias,
               "range": args.range, "collision_margin": core.config.collision_margin,
               "resolution": core.config.resolution,
               "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
@@ -83,15 +87,18 @@ def main() -> None:
                      "unreachable_rate": round(ik_failures / args.queries, 3)}}
     for name in args.planners.split(","):
         core.select_planner(name)
-        times, solved = [], 0
+        times, counts = [], []
         for boxes, goal in goals:
             world.set_obstacles(boxes, {"0"})
-            outcome = planner.plan(rd.HOME, goal, args.budget)
+            outcome = planner.plan(rd.HOME, goal, args.max_checks, args.budget)
             if outcome.waypoints is not None:
-                solved += 1
                 times.append(outcome.solve_time + outcome.simplify_time)
-        report[name] = {**_stats(times), "success_rate": round(solved / max(1, len(goals)), 3), "planned": solved,
-                        "attempted": len(goals)}
+                counts.append(outcome.checks)
+        solved = len(times)
+        checks = {"median": int(np.median(counts)), "p95": int(np.percentile(counts, 95)), "max": max(counts)} \
+            if counts else None
+        report[name] = {**_stats(times), "checks": checks, "success_rate": round(solved / max(1, len(goals)), 3),
+                        "planned": solved, "attempted": len(goals)}
     checks = np.random.default_rng(1).uniform(rd.ARM_LOWER, rd.ARM_UPPER, (2000, 7))
     t0 = time.perf_counter()
     for q in checks:

@@ -2,7 +2,7 @@
 check it, plan, simplify and time-parameterise (ROS-free; it loads OMPL, so see planning.py on exiting).
 
 Result codes are PlanArm's (requests.py). IK is bounded by its restarts (a count: the answer does not depend on
-the machine's load), the OMPL search by the request's time budget.
+the machine's load), the OMPL search by its collision checks (a count too, planning.py).
 """
 
 from __future__ import annotations
@@ -55,19 +55,22 @@ class PlannerCore:
 
     def plan(self, start_names, start_positions, goal_position=None, goal_quaternion=None, goal_joints=(),
              obstacles: list[Box] = (), allowed_contacts=(), table_height: float | None = None,
-             time_budget: float = 0.0, seed: int = 0) -> PlanResult:
+             max_checks: int = 0, time_budget: float = 0.0, seed: int = 0) -> PlanResult:
         """Plan from a named start to a TCP pose (base_link) or, when goal_joints is given, a joint goal; with
         a seed > 0 the IK restarts and OMPL draw from it alone (the same request gives the same answer)."""
         t0 = time.perf_counter()
         result = self._plan(start_names, start_positions, goal_position, goal_quaternion, list(goal_joints),
-                            list(obstacles), set(allowed_contacts), table_height, time_budget, int(seed))
+                            list(obstacles), set(allowed_contacts), table_height, int(max_checks), time_budget,
+                            int(seed))
         result.planning_time = time.perf_counter() - t0
         return result
 
     def _plan(self, start_names, start_positions, goal_position, goal_quaternion, goal_joints, obstacles,
-              allowed, table_height, time_budget, seed) -> PlanResult:
+              allowed, table_height, max_checks, time_budget, seed) -> PlanResult:
         if not (math.isfinite(time_budget) and time_budget >= 0):
             return PlanResult(INVALID_REQUEST, f"time_budget must be >= 0 s, got {time_budget}")
+        if max_checks < 0:
+            return PlanResult(INVALID_REQUEST, f"max_checks must be >= 0, got {max_checks}")
         budget = time_budget or self.config.time_budget
         start, error = arm_positions(start_names, start_positions)
         if start is None:
@@ -120,12 +123,12 @@ class PlannerCore:
         contacts = self.world.contacts(goal)
         if contacts:
             return PlanResult(GOAL_IN_COLLISION, f"goal configuration is in collision with {', '.join(contacts)}")
-        outcome = self.planner.plan(start, goal, budget, seed)
+        outcome = self.planner.plan(start, goal, max_checks or self.config.max_checks, budget, seed)
         if outcome.waypoints is None:
             return PlanResult(NO_PLAN, outcome.message, goal=goal)
         c = self.config
         times, positions, velocities = parameterise(outcome.waypoints, rd.ARM_VELOCITY, [c.acceleration] * 7,
                                                     c.velocity_scale, c.sample_period)
-        return PlanResult(OK, f"{self.planner.name}: {len(outcome.waypoints)} waypoints, "
-                              f"{times[-1]:.2f} s long, solved in {outcome.solve_time:.3f} s",
+        return PlanResult(OK, f"{self.planner.name}: {len(outcome.waypoints)} waypoints, {times[-1]:.2f} s long, "
+                              f"solved in {outcome.solve_time:.3f} s ({outcome.checks} collision checks)",
                           times, positions, velocities, goal=goal)

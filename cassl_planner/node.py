@@ -6,8 +6,8 @@ goal_joints when given. Obstacles are the request's detections, each a box from 
 are set, intrinsics `fx, fy, cx, cy`); the table top is at their median H_table (else `table_height`, else
 the workcell's nominal table, cassl_base.workcell). The hand may touch the detections listed in
 allowed_contacts (by id; "table": the table).
-The trajectory starts at the request's start and names the 7 arm joints. `planner` and `time_budget` may
-be changed while running (ros2 param set). The process must leave with os._exit (cassl.run_node does),
+The trajectory starts at the request's start and names the 7 arm joints. `planner`, `max_checks` and
+`time_budget` may be changed while running (ros2 param set). The process must leave with os._exit (cassl.run_node does),
 see planning.py.
 """
 
@@ -69,7 +69,8 @@ class PlannerNode(Node):
         self.core = PlannerCore(config)
         self.add_on_set_parameters_callback(self._on_parameters)
         self.create_service(PlanArm, "planner/plan", self._plan)
-        self.get_logger().info(f"planner up ({config.planner}, budget {config.time_budget} s)")
+        self.get_logger().info(f"planner up ({config.planner}, {config.max_checks} collision checks a search, "
+                               f"guard {config.time_budget} s)")
 
     def _on_parameters(self, params) -> SetParametersResult:
         for param in params:
@@ -77,13 +78,15 @@ class PlannerNode(Node):
                 return SetParametersResult(successful=False, reason=f"unknown planner '{param.value}'")
             if param.name == "time_budget" and not (isinstance(param.value, float) and param.value > 0):
                 return SetParametersResult(successful=False, reason="time_budget must be a float > 0")
-            if param.name not in ("planner", "time_budget"):
+            if param.name == "max_checks" and not (isinstance(param.value, int) and param.value >= 1):
+                return SetParametersResult(successful=False, reason="max_checks must be an integer >= 1")
+            if param.name not in ("planner", "max_checks", "time_budget"):
                 return SetParametersResult(successful=False, reason=f"'{param.name}' is fixed at start")
         for param in params:
             if param.name == "planner":
                 self.core.select_planner(param.value)
             else:
-                self.core.config.time_budget = param.value
+                setattr(self.core.config, param.name, param.value)
         return SetParametersResult(successful=True)
 
     def _plan(self, request: PlanArm.Request, response: PlanArm.Response) -> PlanArm.Response:
@@ -125,4 +128,5 @@ class PlannerNode(Node):
             goal_position=[pose.position.x, pose.position.y, pose.position.z],
             goal_quaternion=[pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w],
             goal_joints=list(request.goal_joints), obstacles=boxes, allowed_contacts=set(request.allowed_contacts),
-            table_height=table, time_budget=float(request.time_budget), seed=int(request.seed))
+            table_height=table, max_checks=int(request.max_checks), time_budget=float(request.time_budget),
+            seed=int(request.seed))

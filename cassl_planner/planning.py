@@ -9,6 +9,11 @@ alone, so the same request always gives the same path whatever was planned befor
 about changing the seed after sampling started, which holds only for the generators that already exist:
 it is silenced for that call). Motions are checked every `resolution` rad (L2 in joint space); the collision
 margin should cover what the arm moves between two checks (see docs/perception_planner.md).
+
+A search is bounded by a count: it may make `max_checks` collision checks (every check after those reads
+"in collision", so nothing it finds later counts), and it runs in slices of SLICE s that end once the checks are
+spent. Whether and how a seeded search succeeds thus depends on the request alone, not on the machine's load;
+the wall-clock budget only guards against a search that cannot spend its checks (and says so).
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ from ompl import util as ou
 
 from cassl_base import description as rd
 from cassl_planner.collision import CollisionWorld
+
+SLICE = 0.05  # s of one OMPL solve call: a search that has spent its checks stops within about this long
 
 PLANNERS = {
     "EST": og.EST,
@@ -44,6 +51,7 @@ class PlanOutcome:
     message: str
     solve_time: float
     simplify_time: float = 0.0
+    checks: int = 0  # collision checks the search made (those of the simplification not counted)
 
 
 def set_seed(seed: int) -> None:
@@ -77,6 +85,7 @@ class ArmPlanner:
         self.planner_range = planner_range
         self.goal_bias = goal_bias
         self.simplify = simplify
+        self.checks, self.max_checks = 0, 0  # of the search in progress; 0: not counting
         self.simplifier = og.PathSimplifier(self.si)
         self.planners: dict[str, object] = {}
         self.name = ""
@@ -84,6 +93,10 @@ class ArmPlanner:
         self.ss.setup()
 
     def _valid(self, state) -> bool:
+        if self.max_checks:
+            self.checks += 1
+            if self.checks > self.max_checks:
+                return False
         return self.world.free([state[i] for i in range(7)])
 
     def select(self, name: str) -> None:
@@ -109,9 +122,10 @@ class ArmPlanner:
             state[i] = float(v)
         return state
 
-    def plan(self, start, goal, budget: float, seed: int = 0) -> PlanOutcome:
-        """A collision-free path start -> goal found within `budget` seconds (both must be valid); with a
-        seed > 0, from that seed's random numbers alone."""
+    def plan(self, start, goal, max_checks: int, budget: float, seed: int = 0) -> PlanOutcome:
+        """A collision-free path start -> goal found within `max_checks` collision checks (both must be valid),
+        or after `budget` seconds of a search that has not spent them; with a seed > 0, from that seed's
+        random numbers alone."""
         t0 = time.perf_counter()
         simplifier = self.simplifier
         if seed:
@@ -122,14 +136,23 @@ class ArmPlanner:
             self.ss.setPlanner(self.planners[self.name])
         self.ss.clear()
         self.ss.setStartAndGoalStates(self._state(start), self._state(goal))
-        solved = self.ss.solve(max(1e-3, budget))
+        self.checks, self.max_checks = 0, max(1, int(max_checks))
+        try:
+            solved = False
+            while not solved and self.checks <= self.max_checks and time.perf_counter() - t0 < budget:
+                self.ss.solve(min(SLICE, max(1e-3, budget - (time.perf_counter() - t0))))
+                solved = self.ss.haveExactSolutionPath()
+        finally:
+            checks, self.max_checks = min(self.checks, max_checks), 0
         solve_time = time.perf_counter() - t0
-        if not (solved and self.ss.haveExactSolutionPath()):
-            return PlanOutcome(None, f"{self.name} found no path within {budget:.3f} s", solve_time)
+        if not solved:
+            why = (f"within {max_checks} collision checks" if self.checks > max_checks else
+                   f"within {budget:.3f} s (after {checks} of its {max_checks} collision checks)")
+            return PlanOutcome(None, f"{self.name} found no path {why}", solve_time, checks=checks)
         path = self.ss.getSolutionPath()
         t1 = time.perf_counter()
         if self.simplify:
             simplifier.reduceVertices(path)
             simplifier.ropeShortcutPath(path)
         waypoints = np.array([[path.getState(k)[i] for i in range(7)] for k in range(path.getStateCount())])
-        return PlanOutcome(waypoints, "", solve_time, time.perf_counter() - t1)
+        return PlanOutcome(waypoints, "", solve_time, time.perf_counter() - t1, checks)

@@ -11,7 +11,7 @@ import numpy as np
 from cassl_base import description as rd
 from cassl_planner.ik import LOWER, UPPER
 
-# PlanArm.RESULT_*: UNREACHABLE = no IK solution, NO_PLAN = no path within the time budget
+# PlanArm.RESULT_*: UNREACHABLE = no IK solution, NO_PLAN = no path within the search's checks (or time guard)
 OK, INVALID_REQUEST, UNREACHABLE, GOAL_IN_COLLISION, NO_PLAN = range(5)
 LIMIT_TOLERANCE = 0.01  # rad a start may lie beyond a limit (it is clamped)
 
@@ -21,7 +21,8 @@ class PlannerConfig:
     """Planner parameters (config/planner.yaml documents each)."""
 
     planner: str = "EST"
-    time_budget: float = 2.0
+    max_checks: int = 20000
+    time_budget: float = 5.0
     resolution: float = 0.02
     collision_margin: float = 0.02
     self_margin: float = 0.01
@@ -37,10 +38,11 @@ class PlannerConfig:
 
     def check(self) -> str:
         """'' or what is wrong."""
-        if not (self.time_budget > 0 and self.resolution > 0 and self.collision_margin >= 0 and self.self_margin >= 0
+        if not (self.max_checks >= 1 and self.time_budget > 0 and self.resolution > 0 and self.collision_margin >= 0
+                and self.self_margin >= 0
                 and 0 < self.velocity_scale <= 1 and self.acceleration > 0 and self.sample_period > 0
                 and self.ik_restarts >= 1 and 0 <= self.goal_bias <= 1 and self.planner_range >= 0):
-            return ("need time_budget, resolution, acceleration, sample_period > 0; collision_margin, "
+            return ("need max_checks >= 1; time_budget, resolution, acceleration, sample_period > 0; collision_margin, "
                     "self_margin >= 0; velocity_scale in (0, 1], ik_restarts >= 1, goal_bias in [0, 1], "
                     "planner_range >= 0")
         return ""

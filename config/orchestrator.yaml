@@ -8,7 +8,6 @@
     checkpoint: ""             # the checkpoint `evaluate` uses (cassl evaluate sets it)
     bag_dir: bags              # under run_dir: the recorder's bags, read back to resume
     current_bag: ""            # the bag this launch's recorder writes (not read back)
-    replan_budget: 5.0         # s: a plan that ran out of time (RESULT_NO_PLAN) is asked once more with this budget
     startup_timeout: 120.0     # s to wait for every service, action and stream of the graph
     judge: scene               # scene: the sim's truth (the object rose by half the lift, /sim/scene);
                                # sensed: what a real robot senses (the hand's status, the depth where the object stood)

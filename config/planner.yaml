@@ -2,7 +2,10 @@
 /**:
   ros__parameters:
     planner: EST               # OMPL geometric planner: EST, BiEST, ProjEST, RRTConnect, RRT, KPIECE1, BKPIECE1, PRM
-    time_budget: 2.0           # s for the OMPL search when the request's time_budget is 0 (IK is bounded by ik_restarts)
+    max_checks: 20000          # collision checks an OMPL search may make when the request's max_checks is 0: its bound,
+                               # a count, so a seeded search ends the same way whatever the load (~1 s here; IK is
+                               # bounded by ik_restarts)
+    time_budget: 5.0           # s a search that has not spent its checks may run (a guard against a slow machine)
     resolution: 0.02           # rad (L2 in joint space) between collision checks along a motion
     collision_margin: 0.02     # m kept from the table, floor and objects; covers what the arm moves between two checks
     self_margin: 0.01          # m kept from its own base, torso and upper arm (HOME is within 2 cm of the torso)

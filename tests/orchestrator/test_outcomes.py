@@ -190,8 +190,7 @@ def graph(ros_node, monkeypatch):
     monkeypatch.setattr(trial_module, "grasp_poses_at_pixel",
                         lambda *a: grasp_poses(0.63, 0.0, OBJECT_Z, 0.70, 0.5, 0.0, 0.0, 0.0))
     published = []
-    executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5), published.append,
-                             replan_budget=5.0)  # config/orchestrator.yaml's
+    executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5), published.append)
     fake = FakeGraph(executor)
     executor.client.calls = fake
     fake.published = published
@@ -225,20 +224,7 @@ def test_the_planner_result_codes_map_to_outcomes(graph, result, outcome):
     graph[1].answer["plan"] = lambda r: PlanArm.Response(result=result, message="scripted")
     msg = run(graph)
     assert (msg.success, msg.outcome) == (False, outcome)
-    assert graph[1].calls.count("plan") == (2 if result == PlanArm.Request.RESULT_NO_PLAN else 1)  # the re-plan
-
-
-def test_a_plan_out_of_time_is_asked_again_with_the_replan_budget(graph):
-    fake = graph[1]
-    budgets = []
-    good = fake.plan
-
-    def plan(request):
-        budgets.append(request.time_budget)
-        return PlanArm.Response(result=PlanArm.Request.RESULT_NO_PLAN) if len(budgets) == 1 else good(request)
-
-    fake.answer["plan"] = plan
-    assert run(graph).outcome == GraspTrial.OUTCOME_SUCCESS and budgets == [0.0, 5.0]
+    assert graph[1].calls.count("plan") == 1  # a seeded search bounded by a count: asking again changes nothing
 
 
 FJT, GUARDED = FollowJointTrajectory.Result, ExecuteTrajectory.Goal

@@ -1,20 +1,22 @@
 """Runs PlannerCore requests in a process of its own (OMPL 1.7.0 must not load in pytest's process).
 
-stdin: JSON {"config": {...PlannerConfig fields}, "requests": [{kwargs of PlannerCore.plan, obstacles as
-[name, centre, half_extents], "planner": optional name}]}; stdout: one JSON list of results. Leaves with
-os._exit(0).
+stdin: JSON {"config": {...PlannerConfig fields}, "slice": optional s of one OMPL solve call, "requests": [{kwargs
+of PlannerCore.plan, obstacles as [name, centre, half_extents], "planner": optional name}]}; stdout: one JSON
+list of results. Leaves with os._exit(0).
 """
 
 import json
 import os
 import sys
 
+from cassl_planner import planning
 from cassl_planner.collision import Box
 from cassl_planner.core import PlannerConfig, PlannerCore
 
 
 def main() -> None:
     job = json.load(sys.stdin)
+    planning.SLICE = job.get("slice", planning.SLICE)
     core = PlannerCore(PlannerConfig(**job.get("config", {})))
     out = []
     for request in job["requests"]:

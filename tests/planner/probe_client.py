@@ -13,9 +13,12 @@ from cassl_base import grasp_pose as gp
 PROBE = Path(__file__).with_name("plan_probe.py")
 
 
-def run_probe(requests: list[dict], config: dict | None = None, timeout: float = 120) -> list[dict]:
-    """Answer planning requests in a fresh process; asserts it exits 0 without an abort message."""
-    job = json.dumps({"config": config or {}, "requests": requests})
+def run_probe(requests: list[dict], config: dict | None = None, timeout: float = 120,
+              solve_slice: float | None = None) -> list[dict]:
+    """Answer planning requests in a fresh process (OMPL solving in slices of `solve_slice` s, else planning.py's);
+    asserts it exits 0 without an abort message."""
+    job = json.dumps({"config": config or {}, "requests": requests,
+                      **({"slice": solve_slice} if solve_slice else {})})
     proc = subprocess.run([sys.executable, str(PROBE)], input=job, capture_output=True, text=True, timeout=timeout)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "free()" not in proc.stderr and "Aborted" not in proc.stderr, proc.stderr[-2000:]

@@ -1,6 +1,7 @@
 """Planner core through a child process: trajectories are collision-free (checked densely, at margin 0),
-within limits and end at the goal; a goal inside the table (after every IK restart), bad requests and a spent
-budget fail explicitly."""
+within limits and end at the goal; a goal inside the table (after every IK restart), bad requests, spent
+collision checks and a spent time guard fail explicitly; a seeded search ends the same way however much wall time
+each of its solve calls gets (what a loaded machine changes)."""
 
 import math
 import re
@@ -60,31 +61,44 @@ def test_grasp_trajectories_are_collision_free_and_within_limits(planner, world)
     assert len(ok) >= 5, [r["message"] for r in results]
     for req, res in zip(requests, results):
         assert res["code"] in (OK, UNREACHABLE, GOAL_IN_COLLISION), res["message"]
-        if res["code"] == OK:  # the budget bounds the search; IK is bounded by its restarts (a count)
-            assert float(re.search(r"solved in ([0-9.]+) s", res["message"])[1]) < req["time_budget"] + 0.3
+        if res["code"] == OK:  # a count bounds the search, and IK (its restarts)
+            assert int(re.search(r"\(([0-9]+) collision checks\)", res["message"])[1]) <= PlannerConfig().max_checks
         elif res["code"] == UNREACHABLE:
             assert f"{PlannerConfig().ik_restarts} IK seeds," in res["message"], res["message"]
     for req, res in ok:
         check_trajectory(world, req, res)
 
 
-def _blocked_request(budget: float) -> dict:
-    """HOME to a joint goal with a box where the straight joint-space line would take the hand."""
+def _blocked_request(**bounds) -> dict:
+    """HOME to a joint goal with a box where the straight joint-space line would take the hand (seeded)."""
     goal = ABOVE_TABLE
     middle = (np.array(HOME) + goal) / 2
     centre = tcp_chain().pose(middle)[0]
-    return {"start_names": list(rd.ARM_JOINTS), "start_positions": HOME, "goal_joints": goal,
-            "obstacles": [["wall", centre.tolist(), [0.08, 0.08, 0.08]]], "time_budget": budget}
+    return {"start_names": list(rd.ARM_JOINTS), "start_positions": HOME, "goal_joints": goal, "seed": 7,
+            "obstacles": [["wall", centre.tolist(), [0.08, 0.08, 0.08]]], **bounds}
 
 
-def test_detour_around_an_obstacle_and_no_plan_within_a_tiny_budget(world):
-    requests = [_blocked_request(3.0), _blocked_request(0.01)]
-    detour, rushed = run_probe(requests)
+def test_detour_around_an_obstacle_and_no_plan_within_few_checks_or_a_tiny_guard(world):
+    requests = [_blocked_request(), _blocked_request(max_checks=20), _blocked_request(time_budget=1e-4)]
+    detour, counted, rushed = run_probe(requests)
     assert detour["code"] == OK, detour["message"]
     assert len(detour["times"]) > 2
     check_trajectory(world, requests[0], detour)
-    assert rushed["code"] == NO_PLAN and "no path" in rushed["message"], rushed["message"]
-    assert rushed["planning_time"] < 0.5
+    assert counted["code"] == NO_PLAN and "found no path within 20 collision checks" in counted["message"]
+    assert rushed["code"] == NO_PLAN and re.search(r"within 0.000 s \(after \d+ of its 20000 collision checks\)",
+                                                   rushed["message"]), rushed["message"]
+
+
+def test_a_seeded_search_ends_the_same_way_whatever_wall_time_its_solve_calls_get():
+    """Solve calls of 0.2 ms (a starved process) or 50 ms: the same detour, or the same failure after the same
+    number of checks."""
+    requests = [_blocked_request(), _blocked_request(max_checks=300), grasp_request(np.random.default_rng(3))]
+    requests[2]["seed"] = 5
+    sliced, whole = run_probe(requests, solve_slice=2e-4), run_probe(requests, solve_slice=0.05)
+    for a, b in zip(sliced, whole):
+        assert a["code"] == b["code"] and a["positions"] == b["positions"], (a["message"], b["message"])
+        assert re.sub(r"[0-9.]+ s", "", a["message"]) == re.sub(r"[0-9.]+ s", "", b["message"])
+    assert sliced[0]["code"] == OK and sliced[1]["code"] == NO_PLAN, (sliced[0]["message"], sliced[1]["message"])
 
 
 def test_goal_inside_the_table_is_refused_after_every_ik_restart():

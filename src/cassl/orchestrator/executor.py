@@ -41,7 +41,7 @@ class GraphExecutor:
     records with `publish` (GraspTrial -> None); call from one worker thread."""
 
     def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
-                 replan_budget: float = 0.0, namespace: str = "", respawns: RespawnLog | None = None,
+                 namespace: str = "", respawns: RespawnLog | None = None,
                  startup_timeout: float = 120.0, judge: str = "scene",
                  judge_config: JudgeConfig = JudgeConfig()) -> None:
         self.session, self.robot, self.publish = session, namespace, publish
@@ -50,7 +50,7 @@ class GraphExecutor:
         self.checkpoint: Path | None = None  # the policy's current model, loaded again after a respawn
         self.log = node.get_logger()
         calls = Caller(profile.trial_timeout_s, profile.retries, lambda: bool(self._crashed()))
-        self.client = RobotClient(node, namespace, timeouts.capped(profile.trial_timeout_s), calls, replan_budget,
+        self.client = RobotClient(node, namespace, timeouts.capped(profile.trial_timeout_s), calls,
                                   judge, judge_config)
 
     def use_session(self, session: str) -> None:

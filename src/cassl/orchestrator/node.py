@@ -6,7 +6,7 @@ profile's evaluation sets with one checkpoint; study: cassl.experiment.study ove
 study_seeds, sessions seed_S/UNIT), checkpoint (for evaluate), bag_dir (under run_dir),
 current_bag (the bag the recorder of this launch writes, not read back), robots (the robots' namespaces:
 [""] for the one robot of the root namespace, ["/robot_0", "/robot_1", ...] for several), timeout_* (seconds
-per try of each call), replan_budget, startup_timeout and judge (scene: the sim's truth; sensed: what a
+per try of each call), startup_timeout and judge (scene: the sim's truth; sensed: what a
 real robot senses, cassl_base.judge).
 A worker thread waits for the graph, reads the trials already in the bags, builds the fixed plan and runs
 Algorithm 1 with a RobotPool of one GraphExecutor per robot; the executor keeps spinning the client
@@ -77,10 +77,9 @@ class OrchestratorNode(Node):
                 raise ConfigError(f"orchestrator: profile {self.profile.name} has no study section")
         defaults = Timeouts()
         timeouts = Timeouts(**{k: float(p(f"timeout_{k}", v).value) for k, v in vars(defaults).items()})
-        replan_budget = float(p("replan_budget", 5.0).value)
         self.startup_timeout = float(p("startup_timeout", 120.0).value)
-        if min(vars(timeouts).values()) <= 0 or self.startup_timeout <= 0 or replan_budget < 0:
-            raise ConfigError("orchestrator: timeout_* and startup_timeout must be > 0, replan_budget >= 0")
+        if min(vars(timeouts).values()) <= 0 or self.startup_timeout <= 0:
+            raise ConfigError("orchestrator: timeout_* and startup_timeout must be > 0")
         judge = str(p("judge", "scene").value)
         if judge not in JUDGES:
             raise ConfigError(f"orchestrator: judge must be one of {', '.join(JUDGES)}, got {judge!r}")
@@ -96,7 +95,7 @@ class OrchestratorNode(Node):
                 publisher.publish(msg)
 
         respawns = RespawnLog(self.run_dir / RESPAWNS)
-        self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, replan_budget, ns,
+        self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, ns,
                                      respawns, self.startup_timeout, judge) for ns in robots]
         self.code: int | None = None
         self.create_timer(0.2, self._check_finished)

@@ -6,8 +6,8 @@ calls, timeouts and outcomes).
                   one object
   perceive        the first /perception/objects after the placement, with its frames
   choose          policy_server /policy/get_grasp
-  plan            planner /planner/plan from the arm's joint state after the reset (again with the re-plan
-                  budget when out of time)
+  plan            planner /planner/plan from the arm's joint state after the reset, seeded: a search bounded by
+                  a count of collision checks, so asking again would give the same answer
   set_mode        gripper/change_grasping_mode (Robotiq's numbers)
   move            arm_controller/follow_joint_trajectory (control_msgs), or guarded_move, which stops on contact
   close           gripper/gripper_cmd (control_msgs GripperCommand) and the hand's status published after it
@@ -109,11 +109,11 @@ class RobotClient:
     """The Robot of cassl.orchestrator.trial over one robot's nodes (under `namespace`); call from one worker
     thread while the node's executor spins elsewhere."""
 
-    def __init__(self, node: Node, namespace: str, timeouts: Timeouts, calls: Caller, replan_budget: float = 0.0,
-                 judge: str = "scene", judge_config: JudgeConfig = JudgeConfig()) -> None:
+    def __init__(self, node: Node, namespace: str, timeouts: Timeouts, calls: Caller, judge: str = "scene",
+                 judge_config: JudgeConfig = JudgeConfig()) -> None:
         if judge not in JUDGES:
             raise ValueError(f"judge must be one of {', '.join(JUDGES)}, not {judge!r}")
-        self.namespace, self.timeouts, self.calls, self.replan_budget = namespace, timeouts, calls, replan_budget
+        self.namespace, self.timeouts, self.calls = namespace, timeouts, calls
         self.judge, self.judge_config = judge, judge_config
         self.ik = ArmIK()
         self.sensors = Sensors()
@@ -253,9 +253,6 @@ class RobotClient:
         request = PlanArm.Request(start=start, goal_pose=goal, obstacles=seen.detections,
                                   allowed_contacts=[str(seen.target.id)], seed=seed)
         response = self.calls.service(self.planner, request, self.timeouts.plan)
-        if response.result == PlanArm.Request.RESULT_NO_PLAN and self.replan_budget > 0:  # out of time, not of ways
-            request.time_budget = self.replan_budget
-            response = self.calls.service(self.planner, request, self.timeouts.plan + self.replan_budget)
         if response.result != PlanArm.Request.RESULT_OK:
             raise TrialFailed(PLAN_OUTCOMES.get(response.result, GraspTrial.OUTCOME_ERROR),
                               f"planning the pre-grasp: {response.message}")
