@@ -1,7 +1,8 @@
 """Service and action calls made from a worker thread while the node's executor spins elsewhere.
 
 Every call waits on its future with a timeout per try and is retried; a node that never answers raises
-NodeTimeout. (A response can be lost, e.g. the first call right after service_is_ready(): the try
+NodeTimeout. An action goal whose result does not come is cancelled, and the next try is sent once the cancel
+is answered and the goal has ended. (A response can be lost, e.g. the first call right after service_is_ready(): the try
 times out, the pending request is dropped and the call is sent again.) A Caller's `interrupted` check
 (a node of the graph was respawned) ends a wait at once with Interrupted.
 """
@@ -115,7 +116,13 @@ class Caller:
             result = handle.get_result_async()
             if wait_future(result, timeout, self.interrupted):
                 return result.result().result
-            handle.cancel_goal_async()
+            self._cancel(handle, result, timeout)
         if rejected:
             raise Rejected(f"{name}: goal rejected ({self.retries + 1} tries)")
         raise NodeTimeout(f"{name}: no result within {timeout:g} s ({self.retries + 1} tries)")
+
+    def _cancel(self, handle, result: Future, timeout: float) -> None:
+        """Cancel a goal whose result did not come, then wait for the cancel's answer and the goal's end, at most
+        `timeout` s each: a server that runs one goal at a time refuses a new one until the old has ended."""
+        if wait_future(handle.cancel_goal_async(), timeout, self.interrupted):
+            wait_future(result, timeout, self.interrupted)
