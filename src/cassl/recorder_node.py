@@ -106,7 +106,7 @@ class RecorderNode(Node):
             self.failed = True
             cause = exc.__cause__
             reason = getattr(cause, "strerror", None) or str(cause or exc)
-            trials = self.writer.counts.get(TRIALS_TOPIC, 0)
+            trials = self.writer.durable.get(TRIALS_TOPIC, 0)
             self.get_logger().error(
                 f"cannot write {self.writer.path}: {reason}; {trials} trial records are safely in it; "
                 "free space and run the same command again to resume")

@@ -1,6 +1,7 @@
 """The recorder node writes a 30 Hz RGB-D stream and trial records to a bag that plain rosbags reads back."""
 
 import os
+import re
 import signal
 import time
 
@@ -9,6 +10,7 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 
+from cassl.bag.recover import recover_bag
 from cassl.demo.pattern import pattern_frame
 from cassl_msgs.msg import GraspTrial
 
@@ -154,7 +156,8 @@ def small_disk(tmp_path):
     subprocess.run(["umount", "-l", str(mount)], check=False)
 
 
-def test_a_full_disk_ends_the_recorder_with_one_line_and_exit_4(small_disk, start_node, ros_node, spin_until):
+def test_a_full_disk_ends_the_recorder_with_one_line_and_exit_4(small_disk, tmp_path, start_node, ros_node,
+                                                                 spin_until):
     params = recorder_params(small_disk, "mcap", flush_period=0.2)
     recorder, camera = record_stream(start_node, ros_node, spin_until, params)  # 90 frames of 1.5 MB
     assert recorder.wait(30) == 4
@@ -164,3 +167,6 @@ def test_a_full_disk_ends_the_recorder_with_one_line_and_exit_4(small_disk, star
     assert len(errors) == 1, out
     assert f"cannot write {small_disk / 'bags' / 'rec'}: No space left on device;" in errors[0]
     assert "trial records are safely in it; free space and run the same command again to resume" in errors[0]
+    said = int(re.search(r"; (\d+) trial records are safely in it", errors[0])[1])
+    _, counts = recover_bag(small_disk / "bags" / "rec", tmp_path / "recovered")  # what a reader finds
+    assert counts.get("/cassl/trials", 0) == said, (counts, errors[0])

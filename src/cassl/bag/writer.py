@@ -33,7 +33,8 @@ class BagWriter:
         self._writer = Writer(self.path, version=Writer.VERSION_LATEST, storage_plugin=STORAGES[storage])
         self._writer.open()
         self._connections: dict[str, Connection] = {}
-        self.counts: dict[str, int] = {}
+        self.counts: dict[str, int] = {}  # messages written, by topic
+        self.durable: dict[str, int] = {}  # of those, the ones on disk when the last flush returned
 
     def add_topic(
         self, topic: str, msgtype: str, qos: list[Qos] | None = None, msgdef: str | None = None,
@@ -67,6 +68,7 @@ class BagWriter:
             os.fsync(storage.bio.fileno())
         else:
             storage.conn.commit()
+        self.durable = dict(self.counts)
 
     def close(self) -> None:
         """Finish the bag: summary, metadata.yaml."""
@@ -108,6 +110,11 @@ class ThreadedBagWriter:
     @property
     def counts(self) -> dict[str, int]:
         return dict(self._writer.counts)
+
+    @property
+    def durable(self) -> dict[str, int]:
+        """Messages on disk by topic, as of the last flush that returned (what a reader finds after a failure)."""
+        return dict(self._writer.durable)
 
     def write(self, topic: str, timestamp_ns: int, data: bytes, flush: bool = False) -> bool:
         """Queue a message; False when it was dropped (the backlog is full and it is not flushed)."""
