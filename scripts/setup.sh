@@ -15,8 +15,15 @@ digest() { (cd "$ROOT" && cat $* | sha256sum | cut -d' ' -f1); }
 fresh() { [ -f "$VENV/.stamp-$1" ] && [ "$(cat "$VENV/.stamp-$1")" = "$2" ]; }
 stamp() { echo "$2" > "$VENV/.stamp-$1"; }
 
-# 1. System packages: compilers and cmake for cassl_msgs, EGL/Mesa for offscreen rendering.
+# 1. System packages: compilers and cmake for cassl_msgs, EGL/Mesa for offscreen rendering, and for Debian's own
+#    Python 3.11 its venv module and headers.
+PYTHON="${PYTHON:-$(command -v python3.11 || command -v python3)}"
 missing=()
+if [ ! -x "$PY" ] && [[ "$(readlink -f "$PYTHON")" == /usr/bin/* ]]; then
+  "$PYTHON" -c 'import ensurepip' 2>/dev/null || missing+=(python3-venv)
+  "$PYTHON" -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
+    2>/dev/null || missing+=(python3-dev)
+fi
 command -v cmake >/dev/null || missing+=(cmake)
 command -v ninja >/dev/null || missing+=(ninja-build)
 command -v g++ >/dev/null || missing+=(g++)
@@ -30,7 +37,6 @@ fi
 
 # 2. The virtual environment, on Python 3.11 (the ROS 2 Jazzy wheels are built for it).
 if [ ! -x "$PY" ]; then
-  PYTHON="${PYTHON:-$(command -v python3.11 || command -v python3)}"
   "$PYTHON" -c 'import sys; assert sys.version_info[:2] == (3, 11), sys.version' \
     || { say "Python 3.11 is required (set PYTHON=/path/to/python3.11)"; exit 1; }
   "$PYTHON" -c 'import sysconfig, os; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
@@ -39,12 +45,17 @@ if [ ! -x "$PY" ]; then
   "$PYTHON" -m venv "$VENV"
 fi
 
-# 3. Python dependencies, exactly as locked.
+# 3. Python dependencies, exactly as locked: every one with --no-deps but torch, which comes with its own (none
+#    beyond the lock for a CPU wheel such as a local one pip's find-links offer; PyPI's Linux build brings its CUDA
+#    libraries). TORCH_INDEX_URL picks another index for it, e.g. https://download.pytorch.org/whl/cpu.
 lock="$(digest requirements.lock)"
 if ! fresh lock "$lock"; then
   say "installing requirements.lock"
-  "$PY" -m pip install -q --disable-pip-version-check --no-deps -r "$ROOT/requirements.lock" > "$VENV/pip-lock.log" 2>&1 \
-    || { grep -v "^WARNING: Location" "$VENV/pip-lock.log" | tail -30 >&2; exit 1; }
+  torch="$(grep '^torch==' "$ROOT/requirements.lock")"
+  { grep -v '^torch==' "$ROOT/requirements.lock" \
+      | "$PY" -m pip install -q --disable-pip-version-check --no-deps -r /dev/stdin \
+    && "$PY" -m pip install -q --disable-pip-version-check ${TORCH_INDEX_URL:+--index-url "$TORCH_INDEX_URL"} "$torch"
+  } > "$VENV/pip-lock.log" 2>&1 || { grep -v "^WARNING: Location" "$VENV/pip-lock.log" | tail -30 >&2; exit 1; }
   stamp lock "$lock"
 fi
 
