@@ -29,6 +29,17 @@ COMMANDS = {
 }
 
 
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help that ends each option's text with its default, unless it has none or the text already gives it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if not action.option_strings or action.default in (None, argparse.SUPPRESS) or action.default is False \
+                or "default" in text:
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser with every command listed and `command`'s arguments: only its module is imported (the
     experiment's pull in torch, SALib and matplotlib: seconds a `cassl launch` or `cassl bag` need not pay)."""
@@ -38,7 +49,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     for name, (module, summary) in COMMANDS.items():
         if name == command:
             imported = importlib.import_module(module)
-            imported.add_arguments(sub.add_parser(name, help=summary, description=imported.__doc__))
+            imported.add_arguments(sub.add_parser(name, help=summary, description=imported.__doc__,
+                                                  formatter_class=DefaultsFormatter))
         else:
             sub.add_parser(name, help=summary, add_help=False)
     return parser

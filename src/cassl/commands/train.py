@@ -30,8 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--init", type=Path, help="checkpoint to fine-tune (the previous stage's model)")
     parser.add_argument("--order", help="curriculum order to record, comma-separated control names")
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate")
-    parser.add_argument("--batch-size", type=int, default=64)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--batch-size", type=int, default=64, help="minibatch size")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the initial weights, the split and the batches")
     parser.add_argument("--device", default="cpu", help="torch device")
 
 
