@@ -122,6 +122,14 @@ def test_signal_stops_every_node_in_reverse_order_and_exits_0(sig, tmp_path, ros
     assert (bag / "metadata.yaml").exists()  # the recorder closed its bag
 
 
+def test_log_level_reaches_every_node(tmp_path, ros_env):
+    launch = started_graph(tmp_path, ros_env, "--log-level", "debug")
+    for node in ("recorder", "head_camera", "policy_echo"):
+        launch.wait_for(rf"\[{node}\] \[DEBUG\]")
+    launch.process.send_signal(signal.SIGINT)
+    assert launch.wait(60) == 0, launch.output()
+
+
 def test_crashed_required_node_stops_the_graph_and_is_named(tmp_path, ros_env):
     launch = started_graph(tmp_path, ros_env)
     pids = launch.pids()

@@ -15,7 +15,7 @@ import os
 import time
 from pathlib import Path
 
-from cassl.launch.graph import load_graph
+from cassl.launch.graph import LOG_LEVELS, load_graph, with_log_level
 from cassl.launch.launcher import Launcher, run_single_process
 from cassl.launch.robots import robot_count, with_robots
 from cassl.launch.split import add_split_arguments, this_host
@@ -30,13 +30,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST); SUBNET for a multi-host graph")
     parser.add_argument("--run-dir", type=Path, help="folder for logs and outputs (default runs/launch-TIME)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+    parser.add_argument("--log-level", choices=LOG_LEVELS, help="every node's log level (default: info)")
     parser.add_argument("--robots", type=robot_count, default=1,
                         help="the graph's robot nodes once per robot, each under /robot_i (default 1; as `cassl run`)")
     add_split_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    full = with_robots(load_graph(args.graph), args.robots)
+    full = with_log_level(with_robots(load_graph(args.graph), args.robots), args.log_level)
     run_dir = (args.run_dir or Path("runs") / time.strftime("launch-%Y%m%d-%H%M%S")).resolve()
     domain = args.domain_id if args.domain_id is not None else full.domain_id
     if domain is None:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from cassl.commands.report import write_report
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
-from cassl.launch.graph import load_graph
+from cassl.launch.graph import LOG_LEVELS, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_count, robot_namespaces, with_robots
 from cassl.launch.split import add_split_arguments, this_host
@@ -42,6 +42,7 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
+    parser.add_argument("--log-level", choices=LOG_LEVELS, help="every node's log level (default: info)")
     parser.add_argument("--robots", type=robot_count, default=1,
                         help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
     add_split_arguments(parser)
@@ -101,7 +102,8 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
         "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
                          "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    graph, link = this_host(with_robots(load_graph(graph_path(args.graph)), args.robots), args, domain, run_dir)
+    full = with_log_level(with_robots(load_graph(graph_path(args.graph)), args.robots), args.log_level)
+    graph, link = this_host(full, args, domain, run_dir)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)

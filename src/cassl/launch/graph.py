@@ -17,7 +17,7 @@
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
@@ -41,6 +41,7 @@ class NodeSpec:
     respawn: bool = False
     respawn_delay: float = 2.0
     environment: dict[str, str] = field(default_factory=dict)  # set by the launcher's caller, not the graph file
+    log_level: str = ""  # rcl's --log-level (LOG_LEVELS), '' for its default (info): set by `--log-level`
 
     def ros_args(self, run_dir: Path) -> list[str]:
         """The `--ros-args ...` list that gives this node its name, namespace, parameters and remaps.
@@ -60,6 +61,8 @@ class NodeSpec:
             args += ["--params-file", str(path)]
         for source, target in self.remap.items():
             args += ["-r", f"{source}:={target}"]
+        if self.log_level:
+            args += ["--log-level", self.log_level]
         return args
 
 
@@ -68,6 +71,16 @@ class Graph:
     path: Path
     nodes: tuple[NodeSpec, ...]
     domain_id: int | None = None
+
+
+LOG_LEVELS = ("debug", "info", "warn", "error", "fatal")
+
+
+def with_log_level(graph: Graph, level: str | None) -> Graph:
+    """The graph with every node logging at `level` (None: as it is)."""
+    if level is None:
+        return graph
+    return replace(graph, nodes=tuple(replace(n, log_level=level) for n in graph.nodes))
 
 
 def load_graph(path: Path) -> Graph:
