@@ -1,6 +1,7 @@
-"""Policy checkpoints: torch.save of a plain dict with the weights, the configs, the data digest, the
-train config digest, the stage and the curriculum. Loading refuses a file that is not one, or a network
-that differs; a checkpoint saved before train digests were recorded loads with train_digest None."""
+"""Policy checkpoints: torch.save of a plain dict with the weights (`state_dict`, or an ensemble's `members`),
+the configs, the data digest, the train config digest, the stage and the curriculum. Loading refuses a file that
+is not one, or a network that differs; a checkpoint saved before train digests were recorded loads with
+train_digest None."""
 from __future__ import annotations
 
 import hashlib
@@ -10,7 +11,7 @@ from pathlib import Path
 
 import torch
 
-from .network import NetworkConfig, PolicyNet
+from .network import Ensemble, NetworkConfig, PolicyNet
 from .training import TrainConfig
 
 FORMAT = "cassl-policy/1"
@@ -24,7 +25,7 @@ class CheckpointError(ValueError):
 class Checkpoint:
     """A loaded checkpoint's model and what it records."""
 
-    model: PolicyNet
+    model: PolicyNet | Ensemble
     train: TrainConfig
     data_digest: str
     stage: int
@@ -42,17 +43,22 @@ def train_digest(train: TrainConfig) -> str:
 
 
 def save_checkpoint(
-    path: str | Path, model: PolicyNet, train: TrainConfig, data_digest: str, stage: int, curriculum: tuple[str, ...]
+    path: str | Path, model: PolicyNet | Ensemble, train: TrainConfig, data_digest: str, stage: int,
+    curriculum: tuple[str, ...],
 ) -> None:
     """Write a checkpoint (atomically: a temporary file renamed into place)."""
     if model.config != train.network:
         raise CheckpointError(f"model is {model.config} but the train config says {train.network}")
+    members = list(model.members) if isinstance(model, Ensemble) else [model]
+    if len(members) != train.members:
+        raise CheckpointError(f"model has {len(members)} networks but the train config says {train.members}")
+    weights = [{k: v.cpu() for k, v in m.state_dict().items()} for m in members]
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     torch.save({
         "format": FORMAT, "train": train.to_dict(), "train_digest": train_digest(train), "data_digest": data_digest,
         "stage": int(stage), "curriculum": list(curriculum),
-        "state_dict": {k: v.cpu() for k, v in model.state_dict().items()},
+        **({"members": weights} if isinstance(model, Ensemble) else {"state_dict": weights[0]}),
     }, tmp)
     tmp.replace(path)
 
@@ -76,11 +82,16 @@ def load_checkpoint(path: str | Path, expect: NetworkConfig | None = None, devic
         diff = [f"{k} {a!r} != {b!r}" for k, a, b in
                 ((k, train.network.to_dict()[k], expect.to_dict()[k]) for k in expect.to_dict()) if a != b]
         raise CheckpointError(f"{path}: network mismatch: checkpoint vs expected: {'; '.join(diff)}")
-    model = PolicyNet(train.network, pretrained=False)
+    weights = blob["members"] if "members" in blob else [blob.get("state_dict")]
+    if len(weights) != train.members:
+        raise CheckpointError(f"{path}: {len(weights)} networks, but its train config says {train.members}")
+    nets = [PolicyNet(train.network, pretrained=False) for _ in weights]
     try:
-        model.load_state_dict(blob["state_dict"])
-    except (KeyError, RuntimeError) as e:
+        for net, state in zip(nets, weights):
+            net.load_state_dict(state)
+    except (AttributeError, TypeError, RuntimeError) as e:
         raise CheckpointError(f"{path}: weights do not fit the network ({str(e).splitlines()[0]})") from None
+    model = Ensemble(nets) if "members" in blob else nets[0]
     model.to(device).eval()
     digest = blob.get("train_digest")
     return Checkpoint(model, train, str(blob["data_digest"]), int(blob["stage"]), tuple(blob["curriculum"]),

@@ -6,7 +6,8 @@ Input: uint8 RGB images (N, H, W, 3) at the trunk's input size; normalised insid
 A frozen network (NetworkConfig.frozen, pretrained trunks only) keeps the trunk's ImageNet features fixed, batch
 norm statistics included, and trains fc6 and the heads. A blind network (NetworkConfig.blind) sees one constant
 image (the ImageNet mean) in place of every input, in training and inference alike: it can learn only which
-controls work on average (a baseline for the image's worth).
+controls work on average (a baseline for the image's worth). An Ensemble is several networks of one config
+(trained with different seeds) answering as one: each bin's probability is the mean of theirs.
 """
 from __future__ import annotations
 
@@ -167,6 +168,25 @@ class PolicyNet(nn.Module):
             x = torch.zeros_like(x)
         features = self.fc6_dropout(self.trunk(x))
         return tuple(head(features) for head in self.heads)
+
+
+class Ensemble(nn.Module):
+    """Networks of one config answering as one: the logit of the members' mean probability, per bin."""
+
+    def __init__(self, members: Sequence[PolicyNet]) -> None:
+        super().__init__()
+        if not members or any(m.config != members[0].config for m in members):
+            raise ValueError("an ensemble needs at least one member, all of one network config")
+        self.members = nn.ModuleList(members)
+
+    @property
+    def config(self) -> NetworkConfig:
+        return self.members[0].config
+
+    def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        outputs = [member(images) for member in self.members]
+        return tuple(torch.logit(torch.stack([torch.sigmoid(o[i]) for o in outputs]).mean(0), eps=1e-7)
+                     for i in range(len(outputs[0])))
 
 
 def grasp_loss(logits: Sequence[torch.Tensor], bins: torch.Tensor, success: torch.Tensor,

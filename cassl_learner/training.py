@@ -3,19 +3,22 @@
 The loop, top to bottom: split the objects into train and validation, build (or take) the model, then
 each epoch draw len(train) examples with replacement (weight new_weight for the newest stage's
 examples, 1 for older ones), turn them by random theta bins when `rotate_theta` is set (cassl_learner.augment),
-take Adam steps on the Eqn. 3 loss, and score the validation set.
+take Adam steps on the Eqn. 3 loss, and score the validation set. With `members` K > 1 the same loop trains K
+networks with seeds seed .. seed + K - 1 (each fine-tuning its own copy of the previous model, or its member
+of a previous ensemble) and returns their Ensemble.
 """
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import torch
 
 from .augment import rotate_theta
 from .datasets import DatasetError, TrialDataset
-from .network import NetworkConfig, PolicyNet, grasp_loss
+from .network import Ensemble, NetworkConfig, PolicyNet, grasp_loss
 
 
 @dataclass(frozen=True)
@@ -31,13 +34,20 @@ class TrainConfig:
     seed: int = 0
     device: str = "cpu"
     rotate_theta: bool = False
+    members: int = 1  # networks trained with seeds seed, seed + 1, ... and answering as one (an Ensemble)
+
+    def __post_init__(self) -> None:
+        if self.members < 1:
+            raise ValueError(f"members must be at least 1, got {self.members}")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `rotate_theta` only when set, so the digests of configs made before it
-        existed stay as they were."""
+        """The fields as JSON values; `rotate_theta` and `members` only when set, so the digests of configs made
+        before they existed stay as they were."""
         d = {**asdict(self), "network": self.network.to_dict()}
         if not self.rotate_theta:
             del d["rotate_theta"]
+        if self.members == 1:
+            del d["members"]
         return d
 
     @classmethod
@@ -90,13 +100,18 @@ def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device
 
 
 def train_stage(
-    data: TrialDataset, config: TrainConfig, model: PolicyNet | None = None, pretrained: bool = True,
+    data: TrialDataset, config: TrainConfig, model: PolicyNet | Ensemble | None = None, pretrained: bool = True,
     on_epoch: Callable[[dict], None] | None = None,
-) -> tuple[PolicyNet, list[dict]]:
+) -> tuple[PolicyNet | Ensemble, list[dict]]:
     """Train (or fine-tune `model`) on aggregated data whose newest stage is max(data.stages).
 
-    Returns the model and one dict per epoch (train loss; val loss and accuracy when there is a split);
-    `on_epoch` gets each epoch's dict as soon as it is done (for progress output)."""
+    Returns the model and one dict per epoch (train loss; val loss and accuracy when there is a split; for an
+    ensemble every member's epochs in turn, each dict with its `member`); `on_epoch` gets each epoch's dict as
+    soon as it is done (for progress output)."""
+    if config.members > 1:
+        return _train_ensemble(data, config, model, pretrained, on_epoch)
+    if isinstance(model, Ensemble):
+        raise ValueError(f"model is an ensemble of {len(model.members)}, config asks for one network")
     if len(data) == 0:
         raise DatasetError("no training trials")
     if len(np.unique(data.success)) < 2:
@@ -139,3 +154,24 @@ def train_stage(
         if on_epoch is not None:
             on_epoch(row)
     return model, history
+
+
+def _train_ensemble(data: TrialDataset, config: TrainConfig, model: PolicyNet | Ensemble | None, pretrained: bool,
+                    on_epoch: Callable[[dict], None] | None) -> tuple[Ensemble, list[dict]]:
+    """Member k: train_stage with seed + k, from its own copy of `model` (or its member of an ensemble)."""
+    if isinstance(model, Ensemble):
+        if len(model.members) != config.members:
+            raise ValueError(f"model is an ensemble of {len(model.members)}, config asks for {config.members}")
+        starts = list(model.members)
+    else:
+        starts = [model] * config.members
+    members, history = [], []
+    for k, start in enumerate(starts):
+        member_config = replace(config, members=1, seed=config.seed + k)
+        report = None if on_epoch is None else (lambda row, k=k: on_epoch({**row, "member": k}))
+        member, rows = train_stage(data, member_config, None if start is None else copy.deepcopy(start), pretrained,
+                                   report)
+        members.append(member)
+        history += [{**row, "member": k} for row in rows]
+    return Ensemble(members), history
+

@@ -32,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate")
     parser.add_argument("--batch-size", type=int, default=64, help="minibatch size")
     parser.add_argument("--seed", type=int, default=0, help="seed of the initial weights, the split and the batches")
+    parser.add_argument("--members", type=int, default=1,
+                        help="networks trained with seeds SEED, SEED+1, ... that answer as one (an ensemble: the "
+                             "mean of their probabilities); with --init, each fine-tunes its own copy (or member)")
     parser.add_argument("--device", default="cpu", help="torch device")
 
 
@@ -42,8 +45,8 @@ def run(args: argparse.Namespace) -> int:
     from cassl_learner.network import TRUNKS, NetworkConfig
     from cassl_learner.training import TrainConfig, train_stage
 
-    if args.epochs < 1 or args.batch_size < 2 or not args.lr > 0:
-        raise ConfigError("--epochs must be at least 1, --batch-size at least 2 and --lr positive")
+    if args.epochs < 1 or args.batch_size < 2 or not args.lr > 0 or args.members < 1:
+        raise ConfigError("--epochs and --members must be at least 1, --batch-size at least 2 and --lr positive")
     model, order = None, ()
     try:
         if args.init:
@@ -67,12 +70,13 @@ def run(args: argparse.Namespace) -> int:
     stage = max(r.stage for r in records) if args.stage is None else args.stage
     records = [r for r in records if r.stage <= stage]
     config = TrainConfig(network, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed,
-                         device=args.device)
+                         device=args.device, members=args.members)
     try:
         data = build_dataset(records, network.input_size, patch_px=network.patch_px)
         print(f"training stage {stage} on {len(data)} labelled trials of {len(set(data.objects))} objects "
               f"(success rate {data.success.mean():.1%}, {int((data.stages == data.stages.max()).sum())} of the "
               f"newest stage {data.stages.max()}): {network.trunk} {network.input_size} px, {args.epochs} epochs"
+              + (f", {args.members} members" if args.members > 1 else "")
               + (f", fine-tuning {args.init}" if args.init else ""), flush=True)
         model, history = train_stage(data, config, model=model, on_epoch=lambda row: print_epoch(row, args.epochs))
     except DatasetError as e:
@@ -89,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def print_epoch(row: dict, epochs: int) -> None:
-    line = f"epoch {row['epoch'] + 1}/{epochs}: train loss {row['train_loss']:.4f}"
+    line = ("" if "member" not in row else f"member {row['member']}: ") + \
+        f"epoch {row['epoch'] + 1}/{epochs}: train loss {row['train_loss']:.4f}"
     if "val_loss" in row:
         line += f", val loss {row['val_loss']:.4f}, val accuracy {row['val_accuracy']:.3f}"
     print(line, flush=True)

@@ -133,7 +133,7 @@ def _profile(d: dict) -> Profile:
                                   patch_px=int(tr.get("patch_px", 0))),
             epochs=int(tr["epochs"]), batch_size=int(tr.get("batch_size", 64)), lr=float(tr.get("lr", 1e-4)),
             new_weight=float(tr.get("new_weight", 2.5)), val_fraction=float(tr.get("val_fraction", 0.2)),
-            rotate_theta=bool(tr.get("rotate_theta", False)), seed=int(d["seed"]),
+            rotate_theta=bool(tr.get("rotate_theta", False)), members=int(tr.get("members", 1)), seed=int(d["seed"]),
         ),
         n_patches=int(d["policy"]["n_patches"]), train_split=str(d["objects"]["train"]), evaluation=evaluation,
         trial_timeout_s=float(trial["timeout_s"]), retries=int(trial["retries"]),
