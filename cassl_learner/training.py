@@ -3,9 +3,10 @@
 The loop, top to bottom: split the objects into train and validation, build (or take) the model, then
 each epoch draw len(train) examples with replacement (weight new_weight for the newest stage's
 examples, 1 for older ones), turn them by random theta bins when `rotate_theta` is set (cassl_learner.augment),
-take Adam steps on the Eqn. 3 loss, and score the validation set. With `members` K > 1 the same loop trains K
-networks with seeds seed .. seed + K - 1 (each fine-tuning its own copy of the previous model, or its member
-of a previous ensemble) and returns their Ensemble.
+take Adam steps on the Eqn. 3 loss, and score the validation set; with `keep_best`, the weights of the epoch
+with the lowest validation loss are the result (for a fine-tune, the starting weights count as epoch 0). With
+`members` K > 1 the same loop trains K networks with seeds seed .. seed + K - 1 (each fine-tuning its own copy of
+the previous model, or its member of a previous ensemble) and returns their Ensemble.
 """
 from __future__ import annotations
 
@@ -35,19 +36,22 @@ class TrainConfig:
     device: str = "cpu"
     rotate_theta: bool = False
     members: int = 1  # networks trained with seeds seed, seed + 1, ... and answering as one (an Ensemble)
+    keep_best: bool = False  # return the weights of the epoch with the lowest validation loss (a fine-tune's start too)
 
     def __post_init__(self) -> None:
         if self.members < 1:
             raise ValueError(f"members must be at least 1, got {self.members}")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `rotate_theta` and `members` only when set, so the digests of configs made
-        before they existed stay as they were."""
+        """The fields as JSON values; `rotate_theta`, `members` and `keep_best` only when set, so the digests of
+        configs made before they existed stay as they were."""
         d = {**asdict(self), "network": self.network.to_dict()}
         if not self.rotate_theta:
             del d["rotate_theta"]
         if self.members == 1:
             del d["members"]
+        if not self.keep_best:
+            del d["keep_best"]
         return d
 
     @classmethod
@@ -122,6 +126,7 @@ def train_stage(
     turns = np.random.default_rng(config.seed)
     train_idx, val_idx = split_by_object(data.objects, config.val_fraction, config.seed)
     train, val = data.subset(train_idx), data.subset(val_idx)
+    model_given = model is not None
     if model is None:
         model = PolicyNet(config.network, pretrained=pretrained)
     elif model.config != config.network:
@@ -130,6 +135,9 @@ def train_stage(
     optimizer = torch.optim.Adam([p for p in model.parameters() if p.requires_grad], lr=config.lr)
 
     history = []
+    best = None  # (validation loss, weights) with keep_best
+    if config.keep_best and len(val) and model_given:
+        best = (evaluate(model, val, device=config.device)["loss"], copy.deepcopy(model.state_dict()))
     for epoch in range(config.epochs):
         model.train()
         draws = draw_epoch(train.stages, config.new_weight, rng)
@@ -150,9 +158,13 @@ def train_stage(
         row = {"epoch": epoch, "train_loss": total / len(draws)}
         if len(val):
             row.update({f"val_{k}": v for k, v in evaluate(model, val, device=config.device).items()})
+            if config.keep_best and (best is None or row["val_loss"] < best[0]):
+                best, row["kept"] = (row["val_loss"], copy.deepcopy(model.state_dict())), True
         history.append(row)
         if on_epoch is not None:
             on_epoch(row)
+    if best is not None:
+        model.load_state_dict(best[1])
     return model, history
 
 

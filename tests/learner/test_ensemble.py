@@ -1,6 +1,7 @@
-"""Ensembles: K networks trained with seeds seed .. seed + K - 1 answer with the mean of their probabilities;
-member k is exactly the network one training with seed + k gives (from scratch, and fine-tuned from a model);
-a checkpoint keeps them all; a config of one network keeps its old digest."""
+"""Ensembles and keep_best: K networks trained with seeds seed .. seed + K - 1 answer with the mean of their
+probabilities; member k is exactly the network one training with seed + k gives (from scratch, and fine-tuned
+from a model); a checkpoint keeps them all; a config of one network keeps its old digest. keep_best returns the
+epoch with the lowest validation loss."""
 from dataclasses import replace
 
 import numpy as np
@@ -12,7 +13,7 @@ from cassl_learner.checkpoints import CheckpointError, load_checkpoint, save_che
 from cassl_learner.datasets import concatenate
 from cassl_learner.inference import predict
 from cassl_learner.network import Ensemble, NetworkConfig, PolicyNet
-from cassl_learner.training import TrainConfig, train_stage
+from cassl_learner.training import TrainConfig, evaluate, split_by_object, train_stage
 
 CONFIG = TrainConfig(NetworkConfig("compact", 32), epochs=1, lr=1e-3, batch_size=64, seed=3)
 IMAGES = np.random.default_rng(0).integers(0, 255, (5, 32, 32, 3), dtype=np.uint8)
@@ -76,3 +77,16 @@ def test_a_checkpoint_keeps_every_member_and_refuses_a_count_that_does_not_fit(t
     with pytest.raises(CheckpointError, match="2 networks, but its train config says 3"):
         load_checkpoint(tmp_path / "g.pt")
     assert "members" not in CONFIG.to_dict() and train_digest(CONFIG) != train_digest(config)
+
+
+def test_keep_best_returns_the_epoch_with_the_lowest_validation_loss(data):
+    """Fine-tuning with a learning rate far too high: with keep_best the start (epoch 0) or the best epoch
+    comes back, never a worse one."""
+    config = replace(CONFIG, epochs=2, lr=0.5)
+    start = train_stage(data, CONFIG)[0]
+    kept, history = train_stage(data, replace(config, keep_best=True), model=_copy(start))
+    _, val_idx = split_by_object(data.objects, config.val_fraction, config.seed)
+    val = data.subset(val_idx)
+    losses = [evaluate(start, val)["loss"]] + [row["val_loss"] for row in history]
+    assert abs(evaluate(kept, val)["loss"] - min(losses)) < 1e-5
+    assert "keep_best" not in CONFIG.to_dict() and replace(CONFIG, keep_best=True).to_dict()["keep_best"] is True

@@ -32,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate")
     parser.add_argument("--batch-size", type=int, default=64, help="minibatch size")
     parser.add_argument("--seed", type=int, default=0, help="seed of the initial weights, the split and the batches")
+    parser.add_argument("--keep-best", action="store_true",
+                        help="return the epoch with the lowest validation loss (for --init, its weights count too)")
     parser.add_argument("--members", type=int, default=1,
                         help="networks trained with seeds SEED, SEED+1, ... that answer as one (an ensemble: the "
                              "mean of their probabilities); with --init, each fine-tunes its own copy (or member)")
@@ -70,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     stage = max(r.stage for r in records) if args.stage is None else args.stage
     records = [r for r in records if r.stage <= stage]
     config = TrainConfig(network, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed,
-                         device=args.device, members=args.members)
+                         device=args.device, members=args.members, keep_best=args.keep_best)
     try:
         data = build_dataset(records, network.input_size, patch_px=network.patch_px)
         print(f"training stage {stage} on {len(data)} labelled trials of {len(set(data.objects))} objects "
@@ -96,5 +98,6 @@ def print_epoch(row: dict, epochs: int) -> None:
     line = ("" if "member" not in row else f"member {row['member']}: ") + \
         f"epoch {row['epoch'] + 1}/{epochs}: train loss {row['train_loss']:.4f}"
     if "val_loss" in row:
-        line += f", val loss {row['val_loss']:.4f}, val accuracy {row['val_accuracy']:.3f}"
+        line += f", val loss {row['val_loss']:.4f}, val accuracy {row['val_accuracy']:.3f}" + \
+            (" (kept)" if row.get("kept") else "")
     print(line, flush=True)
