@@ -2,7 +2,7 @@
 (scripted answers of the placement, perception, policy, planner, arm and gripper; no other node runs). Each
 test breaks one answer and checks the recorded outcome: the planner's result codes, the arm's collision and
 tracking errors, a miss, a slip at the threshold, no detection, a placement of the wrong object, a node that
-never answers, an exception, the re-plan, the lift's shoulder fallback, a respawn during a trial and both
+never answers, an exception, no re-plan, the lift's shoulder fallback, a respawn during a trial and both
 judges. The trial's sequence itself is tested without ROS in test_trial.py."""
 
 from __future__ import annotations
