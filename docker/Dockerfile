@@ -13,7 +13,8 @@ RUN apt-get update \
 
 WORKDIR /opt/cassl
 # The dependencies first, in a layer of their own that a change to the code does not rebuild.
-# docker/wheels/ may hold wheels to prefer over the index (build.sh puts the CPU torch wheel there when it has one).
+# docker/wheels/ may hold wheels to prefer over the index (build.sh puts the CPU torch wheel there when it has one;
+# in the repository it holds only its README, so a plain `docker build -f docker/Dockerfile .` finds it too).
 COPY requirements.lock /opt/cassl/
 COPY scripts /opt/cassl/scripts
 COPY control_msgs /opt/cassl/control_msgs
