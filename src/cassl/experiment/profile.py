@@ -9,7 +9,8 @@
     curriculum: {order: auto, stage_trials: 60, epsilon_post: 0.15, epsilon_pre: 0.7}
     training: {trunk: compact, input_size: 64, epochs: 8, batch_size: 64, lr: 1.0e-4, new_weight: 2.5}
                                                     # optional: val_fraction (0.2), rotate_theta (no), frozen (no),
-                                                    # patch_px (0: patches of the box's side)
+                                                    # patch_px (0: patches of the box's side), members (1: one
+                                                    # network; K: an ensemble), keep_best (no: the last epoch)
     policy: {n_patches: 150}
     objects: {train: train}                         # object split the robot learns on
     evaluation:                                     # per test set: split, trials per object, placement
