@@ -45,7 +45,8 @@ def modal_bins(bins: np.ndarray) -> np.ndarray:
 
 
 def save_constant_policy(path, train: TrainConfig, bins: Sequence[int]) -> None:
-    """A checkpoint of `constant_policy(train.network, bins)`; its data digest names the bins, not a dataset."""
+    """A checkpoint of `constant_policy(train.network, bins)` (one network, whatever `train.members` says); its
+    data digest names the bins, not a dataset."""
     bins = [int(b) for b in bins]
     model = constant_policy(train.network, bins)
-    save_checkpoint(path, model, replace(train, network=model.config), f"constant:{bins}", 0, ())
+    save_checkpoint(path, model, replace(train, network=model.config, members=1), f"constant:{bins}", 0, ())

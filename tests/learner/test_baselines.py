@@ -3,8 +3,8 @@ import pytest
 import torch
 from learner_synthetic import make, objects
 
-from cassl_learner.baselines import constant_policy, modal_bins
-from cassl_learner.checkpoints import train_digest
+from cassl_learner.baselines import constant_policy, modal_bins, save_constant_policy
+from cassl_learner.checkpoints import load_checkpoint, train_digest
 from cassl_learner.controls import BINS
 from cassl_learner.inference import infer
 from cassl_learner.network import NetworkConfig, PolicyNet, grasp_loss
@@ -22,6 +22,13 @@ def test_a_constant_policy_chooses_its_bins_for_every_image_at_a_random_patch():
         assert result.best == 0  # every patch ties: the first sampled centre, uniform in the box
     with pytest.raises(ValueError, match="one bin per control"):
         constant_policy(NetworkConfig("compact", 32), [0, 0, 0, 5, 0, 0])
+
+
+def test_a_constant_policy_is_one_network_even_beside_an_ensembles_training(tmp_path):
+    ensemble_training = TrainConfig(NetworkConfig("compact", 32), members=3)
+    save_constant_policy(tmp_path / "modal.pt", ensemble_training, [3, 9, 0, 4, 2, 17])
+    loaded = load_checkpoint(tmp_path / "modal.pt")
+    assert isinstance(loaded.model, PolicyNet) and loaded.train.members == 1
 
 
 def test_modal_bins_counts_each_control():
