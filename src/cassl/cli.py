@@ -19,6 +19,7 @@ COMMANDS = {
     "certs": ("cassl.commands.certs", "make the credentials of a TLS link between the hosts of a split graph"),
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
+    "watch": ("cassl.commands.watch", "print a running graph's trials as they are recorded"),
     "nodes": ("cassl.commands.nodes", "list the nodes the launcher can start"),
     "curriculum": ("cassl.commands.curriculum", "rank the controls by Eqn. 2 from sensitivity indices (JSON)"),
     "analyze": ("cassl.commands.analyze", "sensitivity indices and curriculum from the trial records in bags"),
