@@ -11,7 +11,8 @@ import argparse
 import math
 import os
 
-from cassl_base.codes import TRIALS_TOPIC, Outcome, Phase
+from cassl.report.summary import outcome_name, phase_name
+from cassl_base.codes import TRIALS_TOPIC
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,11 +26,9 @@ def trial_line(msg) -> str:
     controls = (f"theta {math.degrees(c.theta):.0f} deg, alpha {math.degrees(c.alpha):.0f}, "
                 f"beta {math.degrees(c.beta):.0f}, h {c.height:.2f}, mode {c.mode}, force {c.force:.0f} N")
     where = f" on {msg.robot}" if msg.robot else ""
-    outcome = Outcome(msg.outcome).name.lower() if msg.outcome in set(Outcome) else f"outcome {msg.outcome}"
     detail = f" ({msg.failure_detail})" if msg.failure_detail and not msg.success else ""
-    phase = Phase(msg.phase).name.lower() if msg.phase in set(Phase) else f"phase {msg.phase}"
-    return (f"trial {msg.trial_id} [{msg.session}, {phase}, stage {msg.stage}]{where}: {msg.object_id} "
-            f"{outcome}{detail}; {controls}; {msg.total_time:.2f} s")
+    return (f"trial {msg.trial_id} [{msg.session}, {phase_name(msg.phase)}, stage {msg.stage}]{where}: "
+            f"{msg.object_id} {outcome_name(msg.outcome)}{detail}; {controls}; {msg.total_time:.2f} s")
 
 
 def run(args: argparse.Namespace) -> int:
