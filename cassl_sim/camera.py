@@ -72,14 +72,20 @@ class Frame:
     seg: np.ndarray | None = None
 
 
-def render(pb, position: np.ndarray, rotation: np.ndarray, intr: Intrinsics, rng: np.random.Generator | None,
-           renderer: int, with_segmentation: bool = False) -> Frame:
-    """Render from an optical-frame pose; `rng` None gives clean depth (no noise, no range limits)."""
+def render_clean(pb, position: np.ndarray, rotation: np.ndarray, intr: Intrinsics, renderer: int,
+                 with_segmentation: bool = False) -> Frame:
+    """Render from an optical-frame pose: RGB and clean z-depth (float64, no noise, no range limits)."""
     flags = 0 if with_segmentation else pb.ER_NO_SEGMENTATION_MASK
     _, _, rgba, zbuf, seg = pb.getCameraImage(intr.width, intr.height, view_matrix(position, rotation),
                                               projection_matrix(intr), renderer=renderer, flags=flags)
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(intr.height, intr.width, 4)[:, :, :3].copy()
     depth = zbuffer_to_depth(np.asarray(zbuf, dtype=np.float64).reshape(intr.height, intr.width))
-    depth = add_depth_noise(depth, rng) if rng is not None else depth.astype(np.float32)
     mask = np.asarray(seg, dtype=np.int32).reshape(intr.height, intr.width) if with_segmentation else None
     return Frame(rgb, depth, mask)
+
+
+def with_noise(clean: Frame, rng: np.random.Generator | None) -> Frame:
+    """The sensor's frame from a clean render: depth noise and range limits from `rng`, or clean float32 depth
+    when `rng` is None."""
+    depth = add_depth_noise(clean.depth, rng) if rng is not None else clean.depth.astype(np.float32)
+    return Frame(clean.rgb, depth, clean.seg)

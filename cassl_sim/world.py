@@ -30,6 +30,7 @@ TABLE_FRICTION = 0.5
 FINGER_FRICTION = 1.0
 CONTACT_DISTANCE = 0.001  # m: manifold points farther apart than this are not touching
 FINGER_SPINNING_FRICTION = 1.0
+EGL_WARM_UP = 2  # frames: a new EGL context's first two differ from its later ones of the same scene (RGB only)
 REBUILD_AFTER = 100  # removed objects: PyBullet keeps a removed mesh body's shapes (about 60 kB each) until a reset
 
 
@@ -97,7 +98,11 @@ class SimWorld:
         self.path: JointPath | None = None
         self.path_steps = 0  # physics steps since the path started (a count: absolute times would round)
         self.intrinsics = Intrinsics()
+        self._clean: tuple[tuple, camera.Frame] | None = None  # the last clean render and its scene key
         self._build()
+        if self.egl and self.camera_link is not None:
+            for _ in range(EGL_WARM_UP):
+                self._render_clean(False)
 
     # ---- construction -------------------------------------------------------------------------------------
     def _build(self) -> None:
@@ -381,9 +386,24 @@ class SimWorld:
                rng: np.random.Generator | None = None) -> camera.Frame:
         """An RGB-D frame from the head camera, its depth noise drawn from `rng` (default: the world's RNG);
         segmentation only when asked (tests, never the learner)."""
+        key = self._scene_key()
+        if with_segmentation or self._clean is None or self._clean[0] != key:
+            clean = self._render_clean(with_segmentation)
+            clean.rgb.flags.writeable = clean.depth.flags.writeable = False  # shared by the frames that follow
+            self._clean = (key, clean)
+        return camera.with_noise(self._clean[1], (rng or self.rng) if noise else None)
+
+    def _render_clean(self, with_segmentation: bool) -> camera.Frame:
         pos, rot = self.camera_pose()
-        return camera.render(self.pb, pos, rot, self.intrinsics, (rng or self.rng) if noise else None, self.renderer,
-                             with_segmentation)
+        return camera.render_clean(self.pb, pos, rot, self.intrinsics, self.renderer, with_segmentation)
+
+    def _scene_key(self) -> tuple:
+        """Everything a frame shows: the objects placed and every body's pose and joint positions. Frames of one
+        key are one render (its clean image), each with its own depth noise."""
+        pb = self.pb
+        bodies = [pb.getBodyUniqueId(i) for i in range(pb.getNumBodies())]
+        return (tuple(self.objects), tuple(pb.getBasePositionAndOrientation(b) for b in bodies),
+                tuple(s[0] for s in pb.getJointStates(self.robot, range(pb.getNumJoints(self.robot)))))
 
     def close(self) -> None:
         self.pb.disconnect()

@@ -172,6 +172,22 @@ def test_camera_info_projects_point_where_rendered(head_world):
     assert frame.rgb.shape == (480, 640, 3) and frame.depth.dtype == np.float32
 
 
+def test_frames_of_a_still_scene_are_one_render_each_with_its_own_noise(head_world):
+    head_world.clear_objects()
+    placed = head_world.place(objects.get(objects.splits()["set_b"][0]))
+    a, b = head_world.render(rng=np.random.default_rng(1)), head_world.render(rng=np.random.default_rng(2))
+    assert a.rgb is b.rgb and not a.rgb.flags.writeable  # one clean render, shared read-only
+    assert not np.array_equal(a.depth, b.depth, equal_nan=True)  # each frame draws its own noise
+    pos, rot = head_world.camera_pose()
+    fresh = camera.with_noise(camera.render_clean(head_world.pb, pos, rot, head_world.intrinsics,
+                                                  head_world.renderer), np.random.default_rng(1))
+    assert np.array_equal(fresh.rgb, a.rgb) and np.array_equal(fresh.depth, a.depth, equal_nan=True)
+    pose = head_world.object_pose(placed)
+    head_world.pb.resetBasePositionAndOrientation(placed.body, [pose[0][0] + 0.05, *pose[0][1:]], pose[1])
+    moved = head_world.render(rng=np.random.default_rng(1))
+    assert moved.rgb is not a.rgb and not np.array_equal(moved.rgb, a.rgb)
+
+
 def test_published_camera_extrinsics_match_the_world(head_world):
     pos, rot = head_world.camera_pose()
     pos_rd, rot_rd = rd.camera_pose()
