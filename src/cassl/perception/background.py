@@ -50,6 +50,7 @@ class BackgroundModel:
         self.rgb: np.ndarray | None = None  # HxWx3 float32 median
         self.depth: np.ndarray | None = None  # HxW float32 median (NaN: never a reading)
         self.depth_spread: np.ndarray | None = None
+        self.depth_step: np.ndarray | None = None  # HxW: how much closer than the background is foreground [m]
         self.lit: np.ndarray | None = None  # pixels bright enough to fit a lighting gain on
 
     @property
@@ -59,7 +60,7 @@ class BackgroundModel:
     def reset(self) -> None:
         """Forget the background (a moved camera, a changed table) and learn again from the next frames."""
         self._rgb, self._depth = [], []
-        self.rgb = self.depth = self.depth_spread = self.lit = None
+        self.rgb = self.depth = self.depth_spread = self.depth_step = self.lit = None
 
     def add(self, rgb: np.ndarray, depth: np.ndarray) -> bool:
         """Add a learning frame; True once the model is complete (further frames are ignored)."""
@@ -76,6 +77,10 @@ class BackgroundModel:
                 self.depth = np.nanmedian(stack, axis=0)
                 spread = np.nanstd(stack, axis=0) if len(stack) > 2 else np.zeros_like(self.depth)
             self.depth_spread = np.nan_to_num(spread)
+            c = self.config
+            with np.errstate(invalid="ignore"):  # NaN where the background has no reading: never foreground
+                sigma = np.maximum(c.depth_noise_k * self.depth ** 2, self.depth_spread)
+                self.depth_step = np.maximum(c.n_sigma * sigma, c.min_depth_step)
             self.rgb = np.median(np.stack(self._rgb), axis=0)
             self.lit = np.minimum(np.minimum(self.rgb[..., 0], self.rgb[..., 1]), self.rgb[..., 2]) > 10
             self._rgb, self._depth = [], []
@@ -89,16 +94,14 @@ class BackgroundModel:
             raise ValueError(f"frame {depth.shape} does not match the background {self.depth.shape}")
         c = self.config
         with np.errstate(invalid="ignore"):
-            sigma = np.maximum(c.depth_noise_k * self.depth ** 2, self.depth_spread)
-            step = self.depth - depth
-            depth_fg = step > np.maximum(c.n_sigma * sigma, c.min_depth_step)  # NaN compares False
+            depth_fg = self.depth - depth > self.depth_step  # NaN compares False
         depth_fg = _open(depth_fg, c.open_size)
         frame = rgb.astype(np.float32)
         sample = (~depth_fg & self.lit)[::GAIN_STRIDE, ::GAIN_STRIDE]
         if sample.sum() > 100:
             ratio = frame[::GAIN_STRIDE, ::GAIN_STRIDE][sample] / self.rgb[::GAIN_STRIDE, ::GAIN_STRIDE][sample]
-            frame = frame / np.maximum(np.median(ratio, axis=0), 1e-3)
-        diff = np.abs(frame - self.rgb)
+            np.divide(frame, np.maximum(np.median(ratio, axis=0), 1e-3), out=frame)
+        diff = np.abs(np.subtract(frame, self.rgb, out=frame), out=frame)
         color_fg = np.maximum(np.maximum(diff[..., 0], diff[..., 1]), diff[..., 2]) > c.color_threshold
         if c.color_reach > 0:
             near = cv2.dilate(depth_fg.astype(np.uint8), _kernel(2 * c.color_reach + 1)).astype(bool)
