@@ -50,11 +50,13 @@ BATCH_TRIALS = 560  # the study profile's batch, the first 560 rows of the ablat
 @dataclass(frozen=True)
 class Variant:
     """One change to a learner: TrainConfig fields (or batch_trials) over the learner `against`, scored against
-    it; changes None: the modal greedy control vector of `against`, held constant."""
+    it; changes None: the modal greedy control vector of `against`, held constant (with `centre`, at the box's
+    centre instead of a random patch in it)."""
 
     what: str
     changes: dict | None
     against: str = "base"
+    centre: bool = False
 
 
 VARIANTS = {
@@ -76,8 +78,13 @@ VARIANTS = {
                                  {"batch_trials": 1960, "blind": True}, "paper_batch"),
     "paper_batch_modal": Variant("paper_batch's most frequent greedy control vector, held constant", None,
                                  "paper_batch"),
+    "paper_batch_centre": Variant("paper_batch's network scoring one patch, at the box's centre (it still chooses "
+                                  "the controls from the image)", {"batch_trials": 1960, "centre_patch": True},
+                                  "paper_batch"),
+    "paper_batch_modal_centre": Variant("paper_batch's most frequent greedy control vector, held constant, at the "
+                                        "box's centre", None, "paper_batch", centre=True),
 }
-NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px")
+NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch")
 
 
 def variant_config(base: TrainConfig, changes: dict, seed: int) -> TrainConfig:
@@ -195,6 +202,8 @@ def main() -> None:
                 folder.mkdir(parents=True, exist_ok=True)
                 bins = modal_bins(np.array([r.bins for r in learned]))
                 trained_as = load_checkpoint(args.work / f"{variant.against}-s{seed}" / "model.pt").train
+                if variant.centre:
+                    trained_as = replace(trained_as, network=replace(trained_as.network, centre_patch=True))
                 save_constant_policy(checkpoint, trained_as, bins)
                 timing = {"constant_bins": bins.tolist()}
             else:

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 
 from .network import PolicyNet
-from .patches import Box, extract_patches, patch_side, sample_centres
+from .patches import Box, box_centre, extract_patches, patch_side, sample_centres
 from .samplers import Choice, greedy
 
 N_PATCHES = 150
@@ -58,8 +58,9 @@ def infer(
     n_patches: int = N_PATCHES,
     patch_scale: float = 1.0,
 ) -> Inference:
-    """Score n_patches patches sampled inside box of an HxWx3 uint8 image and pick the best."""
-    centres = sample_centres(box, n_patches, rng)
+    """Score n_patches patches sampled inside box of an HxWx3 uint8 image and pick the best (a network with
+    `centre_patch` scores the box's centre alone)."""
+    centres = box_centre(box) if model.config.centre_patch else sample_centres(box, n_patches, rng)
     size = model.config.input_size
     side = patch_side(box, patch_scale, model.config.patch_px)
     probs = predict(model, extract_patches(image, centres, side, size))

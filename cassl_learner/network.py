@@ -38,6 +38,7 @@ class NetworkConfig:
     blind: bool = False
     frozen: bool = False
     patch_px: int = 0  # patches of this side in image pixels, keeping the object's apparent size; 0: the box's side
+    centre_patch: bool = False  # inference scores one patch, at the box's centre, instead of sampled ones
 
     def __post_init__(self) -> None:
         if self.trunk not in TRUNKS:
@@ -51,11 +52,11 @@ class NetworkConfig:
             raise ValueError(f"input_size must be at least 32 px, got {self.input_size}")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `blind`, `frozen` and `patch_px` only when set, so the dicts of other networks
-        (and the digests of checkpoints and runs made before the fields existed) stay as they were."""
+        """The fields as JSON values; `blind`, `frozen`, `patch_px` and `centre_patch` only when set, so the dicts of
+        other networks (and the digests of checkpoints and runs made before the fields existed) stay as they were."""
         d = asdict(self)
         d["bins"] = list(self.bins)
-        for name in ("blind", "frozen", "patch_px"):
+        for name in ("blind", "frozen", "patch_px", "centre_patch"):
             if not d[name]:
                 del d[name]
         return d

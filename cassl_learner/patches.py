@@ -28,6 +28,14 @@ def sample_centres(box: Box, n: int, rng: np.random.Generator) -> np.ndarray:
     return np.stack([x + rng.integers(0, w, n), y + rng.integers(0, h, n)], axis=1)
 
 
+def box_centre(box: Box) -> np.ndarray:
+    """The box's centre pixel, (1, 2) as x, y."""
+    x, y, w, h = box
+    if w <= 0 or h <= 0:
+        raise ValueError(f"box {box} has no area")
+    return np.array([[x + w // 2, y + h // 2]])
+
+
 def extract_patch(image: np.ndarray, centre: tuple[float, float], side: int, size: int) -> np.ndarray:
     """The side x side patch of an HxWx3 uint8 image at centre (x, y), resized to size x size."""
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:

@@ -24,6 +24,18 @@ def test_a_constant_policy_chooses_its_bins_for_every_image_at_a_random_patch():
         constant_policy(NetworkConfig("compact", 32), [0, 0, 0, 5, 0, 0])
 
 
+def test_a_centre_patch_network_scores_the_box_centre_alone(tmp_path):
+    bins = [3, 9, 0, 4, 2, 17]
+    network = NetworkConfig("compact", 32, centre_patch=True)
+    image = np.random.default_rng(0).integers(0, 255, (120, 160, 3), dtype=np.uint8)
+    for seed in range(3):
+        result = infer(constant_policy(network, bins), image, (40, 30, 51, 40), np.random.default_rng(seed))
+        assert result.centres.tolist() == [[65, 50]] and result.greedy().bins.tolist() == bins
+    save_constant_policy(tmp_path / "centre.pt", TrainConfig(network), bins)
+    assert load_checkpoint(tmp_path / "centre.pt").model.config.centre_patch
+    assert "centre_patch" not in NetworkConfig("compact", 32).to_dict()
+
+
 def test_a_constant_policy_is_one_network_even_beside_an_ensembles_training(tmp_path):
     ensemble_training = TrainConfig(NetworkConfig("compact", 32), members=3)
     save_constant_policy(tmp_path / "modal.pt", ensemble_training, [3, 9, 0, 4, 2, 17])
