@@ -1,27 +1,19 @@
 """Forward kinematics of the robot model, read from the robot description's generated URDF (ROS-free, numpy only).
 
-A `Chain` is the list of joints from `base_link` to one link. Revolute joints turn about their axis; fixed
-ones only carry their origin. `tcp_chain()` reaches the gripper's `grasp_frame` through the 7 arm joints.
+A `Chain` is the list of joints (cassl_base.urdf) from `base_link` to one link, revolute or fixed.
+`tcp_chain()` reaches the gripper's `grasp_frame` through the 7 arm joints.
 (The camera's pose is cassl_base.description.camera_pose(); tests check it against `chain_to(CAMERA_FRAME)`.)
 """
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from cassl_base import description as rd
-from cassl_base.transforms import axis_angle, rpy_matrix
-
-
-@dataclass(frozen=True)
-class Joint:
-    name: str
-    origin: np.ndarray  # 4x4 parent -> joint frame
-    axis: np.ndarray | None  # unit axis in the joint frame; None for fixed joints
+from cassl_base.transforms import axis_angle
+from cassl_base.urdf import UrdfJoint, urdf_joints
 
 
 class Chain:
@@ -31,7 +23,7 @@ class Chain:
     and one axis rotation per moving joint.
     """
 
-    def __init__(self, joints: list[Joint], active: tuple[str, ...]) -> None:
+    def __init__(self, joints: list[UrdfJoint], active: tuple[str, ...]) -> None:
         moving = [j.name for j in joints if j.axis is not None]
         if moving != list(active):
             raise ValueError(f"chain moves {moving}, expected {list(active)}")
@@ -72,26 +64,9 @@ class Chain:
         dirs = np.array([a for _, a in axes])
         return pos, rot, np.vstack([np.cross(dirs, pos - origins).T, dirs.T])
 
-def _floats(text: str | None, default: str = "0 0 0") -> list[float]:
-    return [float(v) for v in (text or default).split()]
-
-
 @lru_cache(maxsize=None)
-def _joints_by_child() -> dict[str, tuple[str, Joint]]:
-    root = ET.fromstring(rd.urdf(include_head=True))
-    out = {}
-    for el in root.iter("joint"):
-        origin = el.find("origin")
-        t = np.eye(4)
-        if origin is not None:
-            t[:3, :3] = rpy_matrix(*_floats(origin.get("rpy")))
-            t[:3, 3] = _floats(origin.get("xyz"))
-        axis = None
-        if el.get("type") in ("revolute", "continuous"):
-            a = np.array(_floats(el.find("axis").get("xyz")))
-            axis = a / np.linalg.norm(a)
-        out[el.find("child").get("link")] = (el.find("parent").get("link"), Joint(el.get("name"), t, axis))
-    return out
+def _joints_by_child() -> dict[str, UrdfJoint]:
+    return {joint.child: joint for joint in urdf_joints(rd.urdf(include_head=True))}
 
 
 def chain_to(link: str, active: tuple[str, ...] = ()) -> Chain:
@@ -101,8 +76,9 @@ def chain_to(link: str, active: tuple[str, ...] = ()) -> Chain:
     while link != rd.BASE_FRAME:
         if link not in by_child:
             raise KeyError(f"link '{link}' is not connected to {rd.BASE_FRAME}")
-        link, joint = by_child[link]
+        joint = by_child[link]
         joints.append(joint)
+        link = joint.parent
     return Chain(joints[::-1], active)
 
 

@@ -19,6 +19,7 @@ COPY requirements.lock /opt/cassl/
 COPY scripts /opt/cassl/scripts
 COPY control_msgs /opt/cassl/control_msgs
 COPY robotiq_3f_interfaces /opt/cassl/robotiq_3f_interfaces
+COPY tf2_msgs /opt/cassl/tf2_msgs
 COPY cassl_msgs /opt/cassl/cassl_msgs
 COPY docker/wheels /opt/cassl/docker/wheels
 RUN PIP_FIND_LINKS=/opt/cassl/docker/wheels scripts/setup.sh --dependencies && rm -rf build /root/.cache

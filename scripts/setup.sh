@@ -60,7 +60,7 @@ if ! fresh lock "$lock"; then
 fi
 
 # 4. The interface packages (control_msgs and robotiq_3f_interfaces: the parts of upstream's that a Fetch and
-#    its Robotiq 3-finger hand speak; cassl_msgs: the project's):
+#    its Robotiq 3-finger hand speak; tf2_msgs: /tf's messages; cassl_msgs: the project's):
 #    rosidl code generation with cmake, installed into the venv's prefix.
 build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
   local pkg="$1" name="$2" key
@@ -78,6 +78,7 @@ build_interfaces() {  # build_interfaces PACKAGE STAMP INTERFACE_FOLDER...
 }
 build_interfaces control_msgs control_msgs control_msgs/msg control_msgs/action
 build_interfaces robotiq_3f_interfaces robotiq_3f_interfaces robotiq_3f_interfaces/msg robotiq_3f_interfaces/srv
+build_interfaces tf2_msgs tf2_msgs tf2_msgs/msg
 build_interfaces cassl_msgs msgs cassl_msgs/msg cassl_msgs/srv cassl_msgs/action
 [ "${1:-}" = --dependencies ] && exit 0
 

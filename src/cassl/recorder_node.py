@@ -2,14 +2,14 @@
 
 Parameters (config/recorder.yaml): `bag_dir` and `bag_name` (default: recorder start time), `storage`
 (mcap or sqlite3), `topics` and `types` (parallel lists: topic name and message type, e.g.
-sensor_msgs/msg/Image), `best_effort_topics`, `qos_depth`, `flush_period` [s] and `flush_topics`
-(topics flushed to disk right after each message, e.g. the trial records). The bag is closed cleanly on
-SIGINT/SIGTERM; after SIGKILL, at most `flush_period` seconds of messages are lost, none of
-`flush_topics`, and `cassl bag recover` completes the bag. When the bag cannot be written (a full disk, an
-I/O error), the recorder says so in one line (the bag, the trial records safely in it, that the same
-command resumes) and exits with EXIT_DISK_FULL (4), which stops the graph. When the disk falls behind, at
-most `max_backlog_mb` of messages wait for it; beyond that messages are dropped (never those of
-`flush_topics`), with a warning, and counted when the bag closes.
+sensor_msgs/msg/Image), `best_effort_topics`, `latched_topics` (transient local, as /tf_static), `qos_depth`,
+`flush_period` [s] and `flush_topics` (topics flushed to disk right after each message, e.g. the trial
+records). The bag is closed cleanly on SIGINT/SIGTERM; after SIGKILL, at most `flush_period` seconds of
+messages are lost, none of `flush_topics`, and `cassl bag recover` completes the bag. When the bag cannot be
+written (a full disk, an I/O error), the recorder says so in one line (the bag, the trial records safely in
+it, that the same command resumes) and exits with EXIT_DISK_FULL (4), which stops the graph. When the disk
+falls behind, at most `max_backlog_mb` of messages wait for it; beyond that messages are dropped (never those
+of `flush_topics`), with a warning, and counted when the bag closes.
 """
 
 from __future__ import annotations
@@ -58,6 +58,7 @@ class RecorderNode(Node):
         topics = list(p("topics", [""]).value)
         types = list(p("types", [""]).value)
         best_effort = set(p("best_effort_topics", [""]).value) - {""}
+        latched = set(p("latched_topics", [""]).value) - {""}
         depth = int(p("qos_depth", 100).value)
         flush_period = float(p("flush_period", 1.0).value)
         max_backlog_mb = float(p("max_backlog_mb", 512.0).value)
@@ -72,7 +73,7 @@ class RecorderNode(Node):
             topic: QoSProfile(
                 history=HistoryPolicy.KEEP_LAST, depth=depth,
                 reliability=ReliabilityPolicy.BEST_EFFORT if topic in best_effort else ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.VOLATILE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if topic in latched else DurabilityPolicy.VOLATILE,
             )
             for topic in topics
         }
@@ -136,6 +137,7 @@ def bag_qos(qos: QoSProfile) -> Qos:
         history=QosHistory.KEEP_LAST, depth=qos.depth,
         reliability=QosReliability.RELIABLE if qos.reliability == ReliabilityPolicy.RELIABLE
         else QosReliability.BEST_EFFORT,
-        durability=QosDurability.VOLATILE, deadline=infinite, lifespan=infinite,
+        durability=QosDurability.TRANSIENT_LOCAL if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        else QosDurability.VOLATILE, deadline=infinite, lifespan=infinite,
         liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=infinite, avoid_ros_namespace_conventions=False,
     )

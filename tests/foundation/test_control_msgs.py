@@ -68,3 +68,16 @@ def test_the_jazzy_definitions_are_what_python_sees():
     result = FollowJointTrajectory.Result
     assert (result.SUCCESSFUL, result.INVALID_GOAL, result.INVALID_JOINTS, result.OLD_HEADER_TIMESTAMP,
             result.PATH_TOLERANCE_VIOLATED, result.GOAL_TOLERANCE_VIOLATED) == (0, -1, -2, -3, -4, -5)
+
+
+def test_tf2_msgs_built_here_has_the_hashes_of_jazzys_tf2_msgs():
+    """tf2_msgs is built from ros2/geometry2's definitions; rosbags' own copy of Jazzy's types (an independent
+    source) gives the same RIHS01 hashes."""
+    from rosbags.typesys import Stores, get_typestore
+
+    share = Path(sys.prefix) / "share" / "tf2_msgs"
+    built = {e["type_name"]: e["hash_string"] for p in share.glob("msg/*.json")
+             for e in json.loads(p.read_text())["type_hashes"]}
+    jazzy = get_typestore(Stores.ROS2_JAZZY)
+    for name in ("tf2_msgs/msg/TFMessage", "tf2_msgs/msg/TF2Error"):
+        assert built[name] == jazzy.hash_rihs01(name)

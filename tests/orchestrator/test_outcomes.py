@@ -190,7 +190,8 @@ def graph(ros_node, monkeypatch):
     monkeypatch.setattr(trial_module, "grasp_poses_at_pixel",
                         lambda *a: grasp_poses(0.63, 0.0, OBJECT_Z, 0.70, 0.5, 0.0, 0.0, 0.0))
     published = []
-    executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5), published.append)
+    executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5),
+                             lambda msg, result: published.append(msg))
     fake = FakeGraph(executor)
     executor.client.calls = fake
     fake.published = published

@@ -194,6 +194,57 @@ def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_pa
     assert set(evaluation) == {"M6"} and evaluation["M6"]["B"]["trials"] == len(expected)
 
 
+VIEW_SCHEMAS = {"/robot_description": "std_msgs/msg/String", "/tf_static": "tf2_msgs/msg/TFMessage",
+                "/tf": "tf2_msgs/msg/TFMessage", "/cassl/view/image": "sensor_msgs/msg/CompressedImage",
+                "/cassl/view/image_markers": "visualization_msgs/msg/ImageMarker",
+                "/cassl/view/markers": "visualization_msgs/msg/MarkerArray",
+                "/head_camera/rgb/camera_info": "sensor_msgs/msg/CameraInfo"}
+
+
+def test_its_bag_opens_in_foxglove_with_the_camera_the_robot_and_the_grasp(resumed_run):
+    """Read with mcap's own reader and decoder (not rosbags): the schemas Foxglove's panels take, a /tf tree
+    rooted at base_link that holds every link of /robot_description, and per trial that saw the object its
+    frame (a 640x480 JPEG) with the box drawn on it at the frame's stamp, and its grasp markers; the layout in
+    docs/foxglove names only topics the bag has."""
+    import xml.etree.ElementTree as ET
+
+    import cv2
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    (path,) = closed_bags(resumed_run.run_dir / "bags", [])[-1].glob("*.mcap")
+    schemas, got = {}, {topic: [] for topic in [*VIEW_SCHEMAS, "/cassl/trials"]}
+    with path.open("rb") as f:
+        for schema, channel, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            schemas[channel.topic] = schema.name
+            if channel.topic in got:
+                got[channel.topic].append(msg)
+    assert {t: schemas.get(t) for t in VIEW_SCHEMAS} == VIEW_SCHEMAS
+    links = {el.get("name") for el in ET.fromstring(got["/robot_description"][0].data).iter("link")}
+    parent = {t.child_frame_id: t.header.frame_id for m in got["/tf_static"] + got["/tf"] for t in m.transforms}
+    assert set(parent) | {"base_link"} == links
+    for link in links:  # every link reaches the root
+        for _ in range(len(links)):
+            link = parent.get(link, link)
+        assert link == "base_link"
+    seen = [t for t in got["/cassl/trials"] if t.object_crop.width > 1]
+    images, annotations = got["/cassl/view/image"], got["/cassl/view/image_markers"]
+    assert len(images) == len(annotations) == len(seen) > 0 and len(got["/cassl/view/markers"]) == \
+        len(got["/cassl/trials"])
+    frame = cv2.imdecode(np.frombuffer(bytes(images[0].data), np.uint8), cv2.IMREAD_COLOR)
+    assert images[0].format == "jpeg" and frame.shape == (480, 640, 3)
+    assert [(a.header.stamp.sec, a.header.stamp.nanosec) for a in annotations] == \
+        [(i.header.stamp.sec, i.header.stamp.nanosec) for i in images]
+    box = seen[0].detection.bbox
+    assert (annotations[0].points[0].x, annotations[0].points[0].y) == (box.x_offset, box.y_offset)
+    last = got["/cassl/view/markers"][-1].markers
+    assert {m.header.frame_id for m in last} == {"base_link"}
+    assert f"trial {got['/cassl/trials'][-1].trial_id}:" in last[-1].text
+    layout = json.loads((Path(__file__).parents[2] / "docs" / "foxglove" / "cassl_layout.json").read_text())
+    named = set(re.findall(r'"(/[a-z_/]+)', json.dumps(layout)))
+    assert named <= set(schemas), named - set(schemas)
+
+
 def _records(bags: list[Path]) -> list:
     with AnyReader(bags, default_typestore=cassl_typestore()) as reader:
         connections = [c for c in reader.connections if c.topic == "/cassl/trials"]

@@ -102,7 +102,10 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
         "orchestrator": {"run_dir": str(run_dir), "profile": profile_arg, "current_bag": bag,
                          "robots": robot_namespaces(args.robots), **orchestrator},
     }
-    full = with_log_level(with_robots(load_graph(graph_path(args.graph)), args.robots), args.log_level)
+    chosen = load_graph(graph_path(args.graph))
+    if profile.view == "none":  # nothing for viewers: not the robot model's transforms either
+        chosen = dataclasses.replace(chosen, nodes=tuple(n for n in chosen.nodes if n.node != "robot_state"))
+    full = with_log_level(with_robots(chosen, args.robots), args.log_level)
     graph, link = this_host(full, args, domain, run_dir)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)

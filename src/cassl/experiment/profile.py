@@ -17,6 +17,8 @@
       A: {split: A, trials_per_object: 2, placement: random}
       C: {split: C, trials_per_object: 8, placement: canonical}
     trial: {timeout_s: 30, retries: 2}
+    view: rgb                                       # what each trial shows viewers and bags (cassl.orchestrator.view):
+                                                    # rgb (default), rgbd (also depth) or none
     study:                                          # optional: `cassl study` (see cassl.experiment.study)
       placement_seed: 1                             # the paired evaluation's placements, the same for every model
       evaluation: {A: {split: A, trials_per_object: 10, placement: random}, ...}
@@ -43,6 +45,8 @@ from cassl_learner.training import TrainConfig
 PROFILE_DIR = Path(__file__).resolve().parents[3] / "config" / "profiles"
 PLACEMENTS = ("random", "canonical")
 
+
+VIEWS = ("rgb", "rgbd", "none")  # a profile's `view`: the frame, the frame and its depth, nothing
 
 @dataclass(frozen=True)
 class EvalSet:
@@ -91,6 +95,7 @@ class Profile:
     study: StudySettings | None = None
     surrogate: str = "additive"  # the surrogate's kind (cassl_learner.surrogates.SURROGATES)
     surrogate_n: int = 512  # base samples of the dense design the surrogate is analysed on
+    view: str = "rgb"  # what each trial publishes for viewers: one of VIEWS (cassl.orchestrator.view)
 
     @property
     def sensitivity_trials(self) -> int:
@@ -140,8 +145,10 @@ def _profile(d: dict) -> Profile:
         n_patches=int(d["policy"]["n_patches"]), train_split=str(d["objects"]["train"]), evaluation=evaluation,
         trial_timeout_s=float(trial["timeout_s"]), retries=int(trial["retries"]),
         study=_study(d["study"]) if "study" in d else None, surrogate=str(sens.get("surrogate", "additive")),
-        surrogate_n=int(sens.get("surrogate_n", 512)),
+        surrogate_n=int(sens.get("surrogate_n", 512)), view=str(d.get("view", "rgb")),
     )
+    if profile.view not in VIEWS:
+        raise ValueError(f"view must be one of {', '.join(VIEWS)}")
     if profile.surrogate_n < 2:
         raise ValueError("sensitivity.surrogate_n must be at least 2")
     if profile.sobol_n < 2 or profile.stage_trials < 1 or profile.n_patches < 1 or profile.retries < 0:

@@ -15,7 +15,7 @@ import yaml
 
 from cassl.launch.graph import Graph, NodeSpec
 
-ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move")  # registered nodes that make up one robot
+ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move", "robot_state")  # the nodes of one robot
 RECORDER = "recorder"
 
 
@@ -33,13 +33,14 @@ def robot_namespaces(n: int) -> list[str]:
     return [""] if n == 1 else [f"/robot_{i}" for i in range(n)]
 
 
-def _recorded(spec: NodeSpec) -> tuple[list[str], list[str]]:
-    """The recorder's topics and types: its parameter files, then its inline parameters."""
-    topics, types = [], []
+def _recorded(spec: NodeSpec) -> tuple[list[str], list[str], list[str]]:
+    """The recorder's topics, types and latched topics: its parameter files, then its inline parameters."""
+    values = {"topics": [], "types": [], "latched_topics": []}
     for path in spec.params:
-        values = next(iter((yaml.safe_load(path.read_text()) or {}).values()), {}).get("ros__parameters", {})
-        topics, types = values.get("topics", topics), values.get("types", types)
-    return list(spec.parameters.get("topics", topics)), list(spec.parameters.get("types", types))
+        found = next(iter((yaml.safe_load(path.read_text()) or {}).values()), {}).get("ros__parameters", {})
+        values.update({k: found[k] for k in values if k in found})
+    values.update({k: spec.parameters[k] for k in values if k in spec.parameters})
+    return list(values["topics"]), list(values["types"]), list(values["latched_topics"])
 
 
 def with_robots(graph: Graph, n: int) -> Graph:
@@ -54,12 +55,15 @@ def with_robots(graph: Graph, n: int) -> Graph:
                       for i, ns in enumerate(namespaces)]
             continue
         if spec.node == RECORDER:
-            topics, types = _recorded(spec)
+            topics, types, latched = _recorded(spec)
             shared = [(t, ty) for t, ty in zip(topics, types) if t.startswith("/cassl/") or t.startswith("/policy/")]
             per_robot = [(f"{ns}{t}", ty) for ns in namespaces for t, ty in zip(topics, types)
                          if (t, ty) not in shared]
             both = shared + per_robot
+            latched = [t for t in latched if t in dict(shared)] + [f"{ns}{t}" for ns in namespaces for t in latched
+                                                                   if t not in dict(shared)]
             spec = dataclasses.replace(spec, parameters={**spec.parameters, "topics": [t for t, _ in both],
-                                                         "types": [ty for _, ty in both]})
+                                                         "types": [ty for _, ty in both],
+                                                         "latched_topics": latched or [""]})
         nodes.append(spec)
     return dataclasses.replace(graph, nodes=tuple(nodes))

@@ -38,7 +38,7 @@ def wait_until_up(missing: Callable[[], list[str]], timeout: float, what: str) -
 
 class GraphExecutor:
     """Runs planned trials on one robot of the graph (its nodes under `namespace`) and publishes their
-    records with `publish` (GraspTrial -> None); call from one worker thread."""
+    records with `publish` (GraspTrial, TrialResult -> None); call from one worker thread."""
 
     def __init__(self, node: Node, profile: Profile, session: str, timeouts: Timeouts, publish,
                  namespace: str = "", respawns: RespawnLog | None = None,
@@ -80,7 +80,7 @@ class GraphExecutor:
                 if result.error:
                     self.log.error(f"trial {trial.trial_id}: {result.error}")
                 msg = records.trial_message(trial, sampling, result, self.session, self.robot, self.client.clock())
-                self.publish(msg)
+                self.publish(msg, result)
                 return record_from_message(msg)
             self.log.warning(f"trial {trial.trial_id}{' on ' + self.robot if self.robot else ''}: "
                              f"{', '.join(crashed)} restarted during it; running it again when the graph is back")

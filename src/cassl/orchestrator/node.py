@@ -37,6 +37,8 @@ from cassl.orchestrator.progress import ProgressLines
 from cassl.orchestrator.respawns import RespawnLog
 from cassl.orchestrator.robot_client import JUDGES, Timeouts
 from cassl.orchestrator.robots import RobotPool
+from cassl.orchestrator.trial import TrialResult
+from cassl.orchestrator.view import TrialView
 from cassl_base.codes import TRIALS_TOPIC, Phase
 from cassl_base.errors import ConfigError, NodeFinished
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
@@ -89,10 +91,13 @@ class OrchestratorNode(Node):
         publisher = self.create_publisher(GraspTrial, TRIALS_TOPIC,
                                           QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         lock = threading.Lock()
+        view = TrialView(self, self.profile.view) if self.profile.view != "none" else None
 
-        def publish(msg: GraspTrial) -> None:
+        def publish(msg: GraspTrial, result: TrialResult) -> None:
             with lock:
                 publisher.publish(msg)
+                if view is not None:
+                    view.show(msg, result)
 
         respawns = RespawnLog(self.run_dir / RESPAWNS)
         self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, ns,
