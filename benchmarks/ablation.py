@@ -51,12 +51,13 @@ BATCH_TRIALS = 560  # the study profile's batch, the first 560 rows of the ablat
 class Variant:
     """One change to a learner: TrainConfig fields (or batch_trials) over the learner `against`, scored against
     it; changes None: the modal greedy control vector of `against`, held constant (with `centre`, at the box's
-    centre instead of a random patch in it)."""
+    centre instead of a random patch in it). `also`: learners it is scored against too."""
 
     what: str
     changes: dict | None
     against: str = "base"
     centre: bool = False
+    also: tuple[str, ...] = ()  # further learners it is paired against, seed by seed
 
 
 VARIANTS = {
@@ -82,7 +83,8 @@ VARIANTS = {
                                   "the controls from the image)", {"batch_trials": 1960, "centre_patch": True},
                                   "paper_batch"),
     "paper_batch_modal_centre": Variant("paper_batch's most frequent greedy control vector, held constant, at the "
-                                        "box's centre", None, "paper_batch", centre=True),
+                                        "box's centre", None, "paper_batch", centre=True,
+                                        also=("paper_batch_centre",)),
 }
 NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch")
 
@@ -217,7 +219,7 @@ def main() -> None:
             if reference is not None and args.offline and not args.report:
                 run["offline"] = image_dependence(offline_choices(checkpoint, reference, profile.n_patches))
             runs[seed] = run
-        results[name] = {"what": variant.what, "against": variant.against, "runs": runs}
+        results[name] = {"what": variant.what, "against": variant.against, "also": variant.also, "runs": runs}
     summary = summarize(results, seeds)
     args.out.mkdir(parents=True, exist_ok=True)
     summary["machine"] = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
@@ -228,24 +230,21 @@ def main() -> None:
 
 
 def against_chain(name: str) -> list[str]:
-    """The learners a variant is scored against, the first of them base: they run before it."""
+    """The learners a variant is scored against (its `against` chain, then those of `also`), the first of them
+    base: they run before it."""
     chain = []
     while VARIANTS[name].against:
-        name = VARIANTS[name].against
-        chain.insert(0, name)
-    return chain
+        name, also = VARIANTS[name].against, VARIANTS[name].also
+        chain = [name] + chain + [n for a in also for n in (*against_chain(a), a)]
+    return list(dict.fromkeys(chain))
 
 
 def summarize(results: dict, seeds: list[int]) -> dict:
-    """Per variant: per seed the rate, image dependence and timing; against its reference learner the pooled
-    paired difference."""
+    """Per variant: per seed the rate, image dependence and timing; against its reference learner (and those of
+    `also`) the pooled paired difference."""
     out = {"profile": PROFILE, "seeds": seeds, "variants": {}}
     for name, v in results.items():
         row = {"what": v["what"], "seeds": {}}
-        base = results[v["against"]]["runs"] if v["against"] else {}
-        if v["against"]:
-            row["against"] = v["against"]
-        paired_a, paired_b = [], []
         for seed, run in v["runs"].items():
             entry = {"timing": run["timing"]}
             if "offline" in run:
@@ -256,20 +255,32 @@ def summarize(results: dict, seeds: list[int]) -> dict:
                 entry.update(evaluation=rate_with_interval(sum(success), len(success)),
                              dependence=image_dependence(choices_of(records)), policy_ms=run["policy_ms"],
                              success=success)
-                reference = base.get(seed, {}).get("records")
-                if reference is not None:
-                    if [r.trial_id for r in reference] != [r.trial_id for r in records]:
-                        raise SystemExit(f"{name} seed {seed}: not the placements of {v['against']} seed {seed}")
-                    paired_a.append(success)
-                    paired_b.append([int(r.success) for r in reference])
             row["seeds"][str(seed)] = entry
         rates = [e["evaluation"]["rate"] for e in row["seeds"].values() if "evaluation" in e]
         if rates:
             row["mean_rate"] = mean_interval(rates)
-        if paired_a:
-            row["paired"] = paired_difference(paired_a, paired_b)
+        if v["against"]:
+            row["against"] = v["against"]
+            for other in (v["against"], *v["also"]):
+                paired = _paired(name, v["runs"], other, results[other]["runs"])
+                if paired:
+                    row.setdefault("paired_against", {})[other] = paired
         out["variants"][name] = row
     return out
+
+
+def _paired(name: str, runs: dict, other: str, reference: dict) -> dict | None:
+    """The pooled paired difference of a variant's evaluations against another learner's of the same seeds."""
+    paired_a, paired_b = [], []
+    for seed, run in runs.items():
+        mine, theirs = run["records"], reference.get(seed, {}).get("records")
+        if mine is None or theirs is None:
+            continue
+        if [r.trial_id for r in theirs] != [r.trial_id for r in mine]:
+            raise SystemExit(f"{name} seed {seed}: not the placements of {other} seed {seed}")
+        paired_a.append([int(r.success) for r in mine])
+        paired_b.append([int(r.success) for r in theirs])
+    return paired_difference(paired_a, paired_b) if paired_a else None
 
 
 def _pct(x: float) -> str:
@@ -306,10 +317,10 @@ def markdown(summary: dict) -> str:
                 screened.append(f"{o['bin_usage']['theta']['bins_used']} / {o['theta']['mean_correlation']}")
             if "train_s" in e["timing"]:
                 timing.append(f"{e['timing']['train_s']} ({e['timing']['images_per_s']})")
-        vs = row.get("paired")
-        vs_cell = (f"{row['against']}: {vs['difference'] * 100:+.1f} "
-                   f"[{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
-                   f"{vs['a_only']} vs {vs['b_only']}, p = {vs['mcnemar_p']:.3g}") if vs else ""
+        vs_cell = "; ".join(f"{other}: {vs['difference'] * 100:+.1f} "
+                            f"[{vs['ci95'][0] * 100:+.1f}, {vs['ci95'][1] * 100:+.1f}], "
+                            f"{vs['a_only']} vs {vs['b_only']}, p = {vs['mcnemar_p']:.3g}"
+                            for other, vs in row.get("paired_against", {}).items())
         lines.append(f"| {name} | {row['what']} | {'; '.join(cells)} | {vs_cell} | {'; '.join(d[0] for d in dep)} | "
                      f"{'; '.join(d[1] for d in dep)} | " + (f"{'; '.join(screened)} | " if offline else "") +
                      f"{'; '.join(timing)} | {'; '.join(policy)} |")
