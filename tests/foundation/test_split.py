@@ -24,7 +24,8 @@ def test_nodes_are_chosen_by_graph_name_or_registered_node_and_keep_the_graphs_o
     graph = with_robots(load_graph(GRAPH), 2)
     assert names(host_part(graph, ["sim_world"], None)) == ["sim_world_0", "sim_world_1"]
     assert names(host_part(graph, ["sim_world_1"], None)) == ["sim_world_1"]
-    assert names(host_part(graph, None, ["sim_world"])) == ["recorder", "perception_0", "perception_1", "planner_0",
+    assert names(host_part(graph, None, ["sim_world"])) == ["recorder", "robot_state_0", "robot_state_1",
+                                                            "perception_0", "perception_1", "planner_0",
                                                             "planner_1", "policy_server", "orchestrator"]
     assert host_part(graph, None, None) is graph
 
@@ -32,7 +33,8 @@ def test_nodes_are_chosen_by_graph_name_or_registered_node_and_keep_the_graphs_o
 @pytest.mark.parametrize("nodes, skip, message", [
     (["sim"], None, r"no node sim in the graph \(its nodes: recorder, sim_world,"),
     (["sim_world"], ["recorder"], "give one of them"),
-    (None, ["recorder", "sim_world", "perception", "planner", "policy_server", "orchestrator"], "leaves no node"),
+    (None, ["recorder", "sim_world", "robot_state", "perception", "planner", "policy_server", "orchestrator"],
+     "leaves no node"),
 ])
 def test_a_choice_that_names_no_node_or_leaves_none_is_refused_in_one_line(nodes, skip, message):
     with pytest.raises(ConfigError, match=message):

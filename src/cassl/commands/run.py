@@ -20,7 +20,7 @@ from pathlib import Path
 
 from cassl.commands.report import write_report
 from cassl.experiment.profile import PROFILE_DIR, Profile, load_profile
-from cassl.launch.graph import LOG_LEVELS, load_graph, with_log_level
+from cassl.launch.graph import LOG_LEVELS, NodeSpec, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_count, robot_namespaces, with_robots
 from cassl.launch.split import add_split_arguments, this_host
@@ -29,6 +29,8 @@ from cassl.ros_env import claim_domain_id, ros_environment
 from cassl_base.errors import ConfigError
 
 GRAPHS = PROFILE_DIR.parent / "graphs"  # cassl.yaml: the simulated robots; fetch.yaml: a real Fetch
+VIEWER = NodeSpec(name="viewer", node="viewer", params=(PROFILE_DIR.parent / "viewer.yaml",), required=False)
+VIEW_PORT = 8765
 RELAUNCH_LIMIT = RESPAWN_LIMIT
 
 
@@ -45,7 +47,17 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--log-level", choices=LOG_LEVELS, help="every node's log level (default: info)")
     parser.add_argument("--robots", type=robot_count, default=1,
                         help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
+    parser.add_argument("--view", type=view_port, nargs="?", const=VIEW_PORT, metavar="PORT",
+                        help=f"serve the running graph to Foxglove on ws://127.0.0.1:PORT ({VIEW_PORT} when no PORT "
+                             "is given; default: no viewer)")
     add_split_arguments(parser)
+
+
+def view_port(text: str) -> int:
+    """A --view argument: a TCP port, 0..65535 (0: a free one)."""
+    if not text.isdigit() or int(text) > 65535:
+        raise argparse.ArgumentTypeError(f"--view takes a port 0..65535, not '{text}'")
+    return int(text)
 
 
 def graph_path(name_or_path: str) -> Path:
@@ -105,6 +117,9 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
     chosen = load_graph(graph_path(args.graph))
     if profile.view == "none":  # nothing for viewers: not the robot model's transforms either
         chosen = dataclasses.replace(chosen, nodes=tuple(n for n in chosen.nodes if n.node != "robot_state"))
+    if args.view is not None:
+        viewer = dataclasses.replace(VIEWER, parameters={"port": args.view})
+        chosen = dataclasses.replace(chosen, nodes=(*chosen.nodes, viewer))
     full = with_log_level(with_robots(chosen, args.robots), args.log_level)
     graph, link = this_host(full, args, domain, run_dir)
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})

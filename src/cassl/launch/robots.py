@@ -2,8 +2,8 @@
 
 A robot is the nodes that belong to one arm, hand and camera (ROBOT_NODES: the sim's drivers, perception,
 planner and, on a real arm, guarded_move); the rest (recorder, policy server, orchestrator) is shared. With
-one robot the graph is left as it is, in the root namespace, as on a real Fetch. The recorder's robot
-topics are recorded once per robot, under each namespace.
+one robot the graph is left as it is, in the root namespace, as on a real Fetch. The recorder's (and the
+viewer's) robot topics are taken once per robot, under each namespace.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import yaml
 from cassl.launch.graph import Graph, NodeSpec
 
 ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move", "robot_state")  # the nodes of one robot
-RECORDER = "recorder"
+RECORDING = ("recorder", "viewer")  # nodes that take the robots' topics, once per robot
 
 
 def robot_count(text: str) -> int:
@@ -34,7 +34,7 @@ def robot_namespaces(n: int) -> list[str]:
 
 
 def _recorded(spec: NodeSpec) -> tuple[list[str], list[str], list[str]]:
-    """The recorder's topics, types and latched topics: its parameter files, then its inline parameters."""
+    """A recording node's topics, types and latched topics: its parameter files, then its inline parameters."""
     values = {"topics": [], "types": [], "latched_topics": []}
     for path in spec.params:
         found = next(iter((yaml.safe_load(path.read_text()) or {}).values()), {}).get("ros__parameters", {})
@@ -54,7 +54,7 @@ def with_robots(graph: Graph, n: int) -> Graph:
             nodes += [dataclasses.replace(spec, name=f"{spec.name}_{i}", namespace=ns)
                       for i, ns in enumerate(namespaces)]
             continue
-        if spec.node == RECORDER:
+        if spec.node in RECORDING:
             topics, types, latched = _recorded(spec)
             shared = [(t, ty) for t, ty in zip(topics, types) if t.startswith("/cassl/") or t.startswith("/policy/")]
             per_robot = [(f"{ns}{t}", ty) for ns in namespaces for t, ty in zip(topics, types)
