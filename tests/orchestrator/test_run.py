@@ -238,7 +238,7 @@ def test_its_bag_opens_in_foxglove_with_the_camera_the_robot_and_the_grasp(resum
     box = seen[0].detection.bbox
     assert (annotations[0].points[0].x, annotations[0].points[0].y) == (box.x_offset, box.y_offset)
     last = got["/cassl/view/markers"][-1].markers
-    assert {m.header.frame_id for m in last} == {"base_link"}
+    assert {m.header.frame_id for m in last if m.action == 0} == {"base_link"}  # ADD (a DELETE names no frame)
     assert f"trial {got['/cassl/trials'][-1].trial_id}:" in last[-1].text
     layout = json.loads((Path(__file__).parents[2] / "docs" / "foxglove" / "cassl_layout.json").read_text())
     named = set(re.findall(r'"(/[a-z_/]+)', json.dumps(layout)))

@@ -50,6 +50,7 @@ def test_the_grasp_shows_its_approach_and_closing_line_and_every_trial_its_label
     assert np.allclose(end - start, [0, 0, -PRE_GRASP_DISTANCE])  # straight down from the pre-grasp
     assert line.type == Marker.LINE_LIST and label.text == "trial 12: success"
     assert {m.header.frame_id for m in (arrow, line, label)} == {"base_link"}
-    (only,) = grasp_markers(GraspTrial(trial_id=13, outcome=GraspTrial.OUTCOME_NO_DETECTION), None).markers
+    *deleted, only = grasp_markers(GraspTrial(trial_id=13, outcome=GraspTrial.OUTCOME_NO_DETECTION), None).markers
+    assert [(m.id, m.action) for m in deleted] == [(0, Marker.DELETE), (1, Marker.DELETE)]
     assert only.type == Marker.TEXT_VIEW_FACING and only.text.startswith("trial 13: ")
     assert TrialResult().grasp_pose is None

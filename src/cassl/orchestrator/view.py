@@ -9,7 +9,8 @@ says how much: rgb (default), rgbd (also the depth image, 16UC1 millimetres) or 
 - VIEW_DEPTH (rgbd): sensor_msgs/Image, the registered depth of that frame in millimetres (0: no reading);
 - VIEW_MARKERS: visualization_msgs/MarkerArray in base_link: the approach from the pre-grasp to the grasp pose
   (an arrow, green for a success, red otherwise), the closing line through the grasp point, and a label
-  (trial id and outcome). Markers keep their ids, so each trial replaces the last one's.
+  (trial id and outcome). Markers keep their ids, so each trial replaces the last one's (a trial without a
+  grasp pose deletes the arrow and the line).
 A trial that ended before perception saw the object shows only its label.
 """
 
@@ -93,7 +94,8 @@ def grasp_markers(trial: GraspTrial, grasp_pose: tuple[np.ndarray, np.ndarray] |
         m.pose.orientation.w = 1.0
         return m
 
-    if grasp_pose is None:
+    if grasp_pose is None:  # no grasp: take the last trial's arrow and line away
+        markers += [Marker(ns="cassl_trial", id=i, action=Marker.DELETE) for i in (0, 1)]
         o = trial.object_pose.position
         label_at = np.array([o.x, o.y, TABLE_HEIGHT])
     else:
@@ -113,15 +115,14 @@ def grasp_markers(trial: GraspTrial, grasp_pose: tuple[np.ndarray, np.ndarray] |
 
 
 class TrialView:
-    """The view's publishers on the orchestrator node; `show(trial, seen)` publishes one trial's view."""
+    """The view's publishers on the orchestrator node; `show(trial, result)` publishes one trial's view."""
 
     def __init__(self, node: Node, view: str) -> None:
         if view not in VIEWS:
             raise ValueError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
-        self.depth = view == "rgbd"
         self.image = node.create_publisher(CompressedImage, VIEW_IMAGE, 10)
         self.image_markers = node.create_publisher(ImageMarker, VIEW_IMAGE_MARKERS, 10)
-        self.depth_pub = node.create_publisher(Image, VIEW_DEPTH, 10) if self.depth else None
+        self.depth_pub = node.create_publisher(Image, VIEW_DEPTH, 10) if view == "rgbd" else None
         self.markers = node.create_publisher(MarkerArray, VIEW_MARKERS, 10)
 
     def show(self, trial: GraspTrial, result: TrialResult) -> None:
