@@ -76,7 +76,8 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
         lock.close()
     assert learner.returncode == 0, learner.stdout[-3000:] + learner.stderr[-2000:]
     assert robot_code == 0, (tmp_path / "robot.log").read_text()[-3000:]
-    assert "nodes recorder, perception, planner, policy_server, orchestrator on 10.231." in learner.stdout
+    assert "nodes recorder, robot_state, perception, planner, policy_server, orchestrator on 10.231." in \
+        learner.stdout
     assert "[sim_world]" not in learner.stdout and "started sim_world" in (tmp_path / "robot.log").read_text()
     plan = [t for t in experiment_plan(load_profile(tmp_path / "split.yaml"), object_splits)
             if t.phase == Phase.SENSITIVITY]
