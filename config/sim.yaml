@@ -9,8 +9,6 @@
     camera_rate: 15.0        # Hz of sim time, RGB + depth + camera_info
     joint_state_rate: 50.0   # Hz of sim time
     clock_rate: 100.0        # Hz of sim time, /clock
-    paused_rate: 0.0         # Hz of /joint_states and /clock while paused between goals (0: their rates above);
-                             # a goal's end and a scene change send them at once
     depth_noise: true        # range-growing depth noise (camera.py)
     use_egl: true            # EGL renderer when the plugin loads, else the tiny renderer
     initial_objects: [""]    # library ids placed at start ("" = none)

@@ -15,9 +15,7 @@ scene_service.py (/sim/scene and placement); this node reads the parameters, wir
 that steps the physics and publishes the joint states, the wrist's force and the clock.
 With `pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle
 inside their own call): between goals the scene is at rest, the clock follows the wall clock and nothing is
-stepped, so a trial's physics depends only on its commands, never on how long other nodes took; joint states
-and the clock then go out at `paused_rate` (nothing moves), a goal's end and a scene change sending them at
-once. With
+stepped, so a trial's physics depends only on its commands, never on how long other nodes took. With
 `kinematic_free_space`, free-space motions skip the dynamics: an arm trajectory without stop_on_contact while
 the gripper is open and the hand touches nothing is followed by setting the joints along it (every robot link
 checked against the table and objects at each point), and a gripper OPEN while the hand touches nothing sets
@@ -56,26 +54,20 @@ IDLE_WAKE = 0.05  # s (wall): longest sleep of the paused simulation thread betw
 
 
 class Schedule:
-    """When a periodic stream is next due: every 1/rate s of sim time, or of wall time while fast-forwarding,
-    and every 1/paused_rate s of sim time while the sim is paused between goals (paused_rate 0: 1/rate)."""
+    """When a periodic stream is next due: every 1/rate s of sim time, or of wall time while fast-forwarding."""
 
-    def __init__(self, rate: float, paused_rate: float = 0.0) -> None:
+    def __init__(self, rate: float) -> None:
         self.period = 1.0 / rate
-        self.paused_period = 1.0 / paused_rate if paused_rate > 0 else self.period
-        self.last_sim = self.next_sim = self.next_wall = -math.inf
+        self.next_sim = self.next_wall = -math.inf
 
     def due(self, sim: float, wall: float, fast: bool) -> bool:
         return wall >= self.next_wall if fast else sim >= self.next_sim
 
-    def next_paused(self) -> float:
-        """The sim time at which the stream is next due while paused."""
-        return self.last_sim + self.paused_period
-
     def sent(self, sim: float, wall: float) -> None:
-        self.last_sim, self.next_sim, self.next_wall = sim, sim + self.period, wall + self.period
+        self.next_sim, self.next_wall = sim + self.period, wall + self.period
 
     def restart(self) -> None:
-        self.last_sim = self.next_sim = self.next_wall = -math.inf
+        self.next_sim = self.next_wall = -math.inf
 
 
 class SimWorldNode(Node):
@@ -90,7 +82,6 @@ class SimWorldNode(Node):
         self.camera_rate = float(p("camera_rate", 15.0).value)
         self.joint_state_rate = float(p("joint_state_rate", 50.0).value)
         self.clock_rate = float(p("clock_rate", 100.0).value)
-        paused_rate = float(p("paused_rate", 0.0).value)
         self.fast_forward_motions = bool(p("fast_forward_motions", False).value)
         self.pause_between_goals = bool(p("pause_between_goals", False).value)
         kinematic_free_space = bool(p("kinematic_free_space", False).value)
@@ -99,10 +90,8 @@ class SimWorldNode(Node):
         use_egl = bool(p("use_egl", True).value)
         initial = [str(v) for v in p("initial_objects", [""]).value if v]
         if self.real_time_factor < 0 or not 0 < self.camera_rate <= 60 or self.joint_state_rate <= 0 \
-                or self.clock_rate <= 0 or paused_rate < 0:
-            raise ConfigError("real_time_factor >= 0, camera_rate in (0, 60], joint_state_rate and clock_rate > 0, "
-                              "paused_rate >= 0")
-        self.paused_rate = paused_rate
+                or self.clock_rate <= 0:
+            raise ConfigError("real_time_factor >= 0, camera_rate in (0, 60], joint_state_rate and clock_rate > 0")
         self.shared = SharedWorld(self.seed, kinematic_free_space)
         group = ReentrantCallbackGroup()
         self.camera = HeadCamera(self, self.shared, depth_noise)
@@ -131,23 +120,16 @@ class SimWorldNode(Node):
                 self.shared.world.place(objects.get(object_id))
         ready.set()
         frames = Schedule(self.camera_rate)
-        streams = (frames, Schedule(self.joint_state_rate, self.paused_rate),
-                   Schedule(self.clock_rate, self.paused_rate))
+        streams = (frames, Schedule(self.joint_state_rate), Schedule(self.clock_rate))
         wall0, sim0 = time.monotonic(), self.shared.world.time
-        busy = False  # a goal was waiting on physics at the last turn
         while self.shared.running and self.context.ok():
             if self.shared.run_sim_calls():  # a placement's settling stepped the physics: pace from here
                 wall0, sim0 = time.monotonic(), self.shared.world.time
             if self.shared.scene_changed:
-                for stream in streams:  # the new scene's first frame and joint state follow at once
-                    stream.restart()
+                frames.restart()
                 self.shared.scene_changed = False
             moving = self.shared.moving
-            if busy and not self.shared.watches:  # a goal ended: its final state follows at once
-                for stream in streams[1:]:
-                    stream.restart()
-            busy = bool(self.shared.watches)
-            if self.pause_between_goals and not busy:  # no goal is waiting on physics
+            if self.pause_between_goals and not self.shared.watches:  # no goal is waiting on physics
                 wall0, sim0 = self._idle(streams, wall0, sim0)
                 continue
             fast = self.fast_forward_motions and moving
@@ -179,7 +161,7 @@ class SimWorldNode(Node):
         with self.shared.lock:
             self.shared.world.time = max(self.shared.world.time, sim0 + (wall - wall0) * rate)
             now = self.shared.world.time
-        due = [now >= stream.next_paused() for stream in streams]
+        due = [stream.due(now, wall, False) for stream in streams]
         if any(due):
             try:
                 due[0] = self._tick(*due, step=False)
@@ -189,7 +171,7 @@ class SimWorldNode(Node):
             for stream, was_due in zip(streams, due):
                 if was_due:
                     stream.sent(now, wall)
-        wait = min(max(0.0, (stream.next_paused() - now) / rate) for stream in streams)
+        wait = min(max(0.0, (stream.next_sim - now) / rate) for stream in streams)
         self.shared.wake.wait(min(wait, IDLE_WAKE))
         self.shared.wake.clear()
         return wall0, sim0

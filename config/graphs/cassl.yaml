@@ -11,7 +11,7 @@ nodes:
     respawn: true
     params: ../sim.yaml
     parameters: {real_time_factor: 1.0, fast_forward_motions: true, pause_between_goals: true,
-                 kinematic_free_space: true, camera_rate: 2.0, paused_rate: 2.0}
+                 kinematic_free_space: true, camera_rate: 2.0}
   - name: robot_state         # the robot model and its links on /tf, for viewers and bags
     node: robot_state
     respawn: true

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -328,20 +327,3 @@ def test_placing_an_object_restarts_the_camera_schedule(start_node, ros_node, sp
     _place_box(ros_node, spin_until, scene)
     assert spin_until(ros_node, lambda: len(frames) >= 2, 20)
     assert frames[1] - frames[0] < 5.0, frames  # the next frame of the old schedule was 10 s after the first
-
-
-def test_paused_between_goals_joint_states_slow_to_paused_rate_and_a_scene_change_sends_one_at_once(
-        start_node, ros_node, spin_until):
-    start_node("sim_world", CONFIG, parameters={"pause_between_goals": True, "paused_rate": 0.1})
-    states: list[float] = []
-    ros_node.create_subscription(JointState, "/joint_states", lambda m: states.append(time.monotonic()), 50)
-    scene = ros_node.create_client(SceneCommand, "/sim/scene")
-    assert scene.wait_for_service(timeout_sec=30) and spin_until(ros_node, lambda: states, 30)
-    spin_until(ros_node, lambda: False, 4.0)
-    paused = [t for t in states if t > states[0] + 0.1]
-    assert len(paused) <= 1, f"{len(paused)} joint states in 4 s at 0.1 Hz"  # 50 Hz when not paused
-    before = len(states)
-    placed = time.monotonic()
-    _place_box(ros_node, spin_until, scene)
-    assert spin_until(ros_node, lambda: len(states) > before, 5)
-    assert states[before] - placed < 1.5  # at once, not at the paused schedule's next turn (up to 10 s)
