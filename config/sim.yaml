@@ -1,4 +1,4 @@
-# sim_world node (cassl_sim.nodes.sim_world_node): python -m cassl.run_node sim_world --ros-args --params-file config/sim.yaml
+# sim_world node (cassl_sim.node): python -m cassl.run_node sim_world --ros-args --params-file config/sim.yaml
 /**:
   ros__parameters:
     seed: 0                  # seeds placement draws and depth noise (SceneCommand PLACE re-seeds placement)

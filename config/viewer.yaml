@@ -1,4 +1,4 @@
-# viewer node (cassl.viewer_node): the running graph on Foxglove's WebSocket protocol. `cassl run --view` adds it
+# viewer node (cassl.viewer.node): the running graph on Foxglove's WebSocket protocol. `cassl run --view` adds it
 # to the graph; connect Foxglove to ws://127.0.0.1:8765 and open docs/foxglove/cassl_layout.json.
 /**:
   ros__parameters:

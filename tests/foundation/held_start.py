@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from cassl import node_registry, run_node
-from cassl.recorder_node import RecorderNode
+from cassl.recorder.node import RecorderNode
 
 
 class HeldRecorder(RecorderNode):

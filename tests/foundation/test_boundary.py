@@ -34,7 +34,7 @@ def test_the_scan_finds_an_import_of_the_sim(tmp_path):
 
 
 CORES = ("cassl_base", "cassl_learner", "cassl_planner", "cassl_sim")  # ROS-free but for their node files
-NODE_FILES = ("cassl_planner/node.py", "cassl_sim/nodes/")
+NODE_FILES = ("cassl_planner/node.py", "cassl_sim/node.py", "cassl_sim/handlers/")
 
 
 def test_the_cores_import_neither_cassl_nor_rclpy_outside_their_node_files():

@@ -22,7 +22,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 from cassl.experiment.plan import PlannedTrial  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.steps import Sampling  # noqa: E402
-from cassl.orchestrator import robot_client as client_module  # noqa: E402
+from cassl.orchestrator import judges as judges_module  # noqa: E402
 from cassl.orchestrator import trial as trial_module
 from cassl.orchestrator.executor import GraphExecutor  # noqa: E402
 from cassl.orchestrator.failures import NodeTimeout, Rejected  # noqa: E402
@@ -185,19 +185,24 @@ def _pose(z: float) -> Pose:
     return pose
 
 
-@pytest.fixture
-def graph(ros_node, monkeypatch):
+def _graph(ros_node, monkeypatch, judge: str):
     monkeypatch.setattr(trial_module, "grasp_poses_at_pixel",
                         lambda *a: grasp_poses(0.63, 0.0, OBJECT_Z, 0.70, 0.5, 0.0, 0.0, 0.0))
     published = []
     executor = GraphExecutor(ros_node, load_profile("smoke"), "outcomes", Timeouts(detection=0.5),
-                             lambda msg, result: published.append(msg))
+                             lambda msg, result: published.append(msg), judge=judge)
     fake = FakeGraph(executor)
-    executor.client.calls = fake
+    monkeypatch.setattr(executor.client.calls, "service", fake.service)  # the Caller every part of the client uses
+    monkeypatch.setattr(executor.client.calls, "action", fake.action)
     fake.published = published
     yield executor, fake
     fake.stop.set()
     fake.joints.join()
+
+
+@pytest.fixture
+def graph(ros_node, monkeypatch):
+    yield from _graph(ros_node, monkeypatch, "scene")
 
 
 def run(graph, sampling=Sampling("greedy")) -> GraspTrial:
@@ -394,10 +399,8 @@ def test_a_placement_of_another_object_or_a_refused_one_is_an_error(graph):
 
 
 @pytest.fixture
-def sensed(graph, monkeypatch):
+def sensed(ros_node, monkeypatch):
     """The sensed judge, the object's mask taken as its box (cassl_base.judge.object_mask is tested apart)."""
-    executor, fake = graph
-    executor.client.judge = "sensed"
 
     def box_mask(depth, bbox, *args):
         x, y, w, h = bbox
@@ -405,8 +408,8 @@ def sensed(graph, monkeypatch):
         mask[y:y + h, x:x + w] = True
         return mask
 
-    monkeypatch.setattr(client_module, "object_mask", box_mask)
-    return graph
+    monkeypatch.setattr(judges_module, "object_mask", box_mask)
+    yield from _graph(ros_node, monkeypatch, "sensed")
 
 
 def test_the_sensed_judge_needs_a_finger_on_the_object_and_its_place_changed(sensed):

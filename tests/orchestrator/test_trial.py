@@ -14,7 +14,7 @@ from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
 from cassl.orchestrator import records
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
-from cassl.orchestrator.trial import PLACE_CENTRE, Decision, Moved, Seen, plan_seed, run_grasp_trial
+from cassl.orchestrator.trial import Decision, Moved, Seen, plan_seed, run_grasp_trial
 from cassl_base import description as rd
 from cassl_base.camera import Intrinsics
 from cassl_base.motion import LIFT_HEIGHT, TABLE_BACKOFF
@@ -170,7 +170,7 @@ def test_a_canonical_placement_asks_for_its_pose_and_a_random_one_for_none(robot
     run_grasp_trial(robot, TRIAL, Sampling("greedy"))
     run_grasp_trial(robot, PlannedTrial(8, 3, 0, -1, "rand_010", 5, placement="E"), Sampling("greedy"))
     (_, _, _, random_pose), (_, _, _, east) = [c for c in robot.calls if c[0] == "place"]
-    assert random_pose is None and east == records.yaw_pose(*PLACE_CENTRE, canonical_yaw("E"))
+    assert random_pose is None and east == records.yaw_pose(*records.PLACE_CENTRE, canonical_yaw("E"))
     robot.placed_pose = None  # a person placed it: the trial keeps the pose it asked for
     result = run_grasp_trial(robot, PlannedTrial(9, 3, 0, -1, "rand_010", 5, placement="E"), Sampling("greedy"))
     assert result.object_pose == east

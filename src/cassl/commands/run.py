@@ -24,7 +24,7 @@ from cassl.launch.graph import LOG_LEVELS, NodeSpec, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_count, robot_namespaces, with_robots
 from cassl.launch.split import add_split_arguments, this_host
-from cassl.recorder_node import unique_bag_path
+from cassl.recorder.node import unique_bag_path
 from cassl.ros_env import claim_domain_id, ros_environment
 from cassl_base.errors import ConfigError
 

@@ -14,6 +14,7 @@ from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
 from cassl_base.image_conversion import from_image_msg, to_image_msg
 from cassl_base.ros_time import time_msg
+from cassl_base.workcell import WORKSPACE, canonical_yaw
 from cassl_learner import samplers
 from cassl_learner.controls import CONTROLS, message_fields
 from cassl_msgs.msg import GraspControls, GraspTrial
@@ -24,6 +25,7 @@ if TYPE_CHECKING:
 # Controls recorded for a trial that ended before any were chosen: each range's low end, rule FIXED.
 UNCHOSEN = samplers.fixed(np.array([c.low for c in CONTROLS]))
 BASE_FRAME = "base_link"
+PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
 
 
 def crop_roi(bbox: RegionOfInterest, width: int, height: int) -> tuple[int, int, int, int]:
@@ -60,6 +62,12 @@ def pose(position, quaternion) -> Pose:
 def yaw_pose(x: float, y: float, yaw: float) -> Pose:
     """A pose on the table at (x, y) turned by yaw about z (the sim rests the object on the table)."""
     return pose((x, y, 0.0), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
+
+
+def placement_pose(placement: str) -> Pose | None:
+    """Where a plan entry's placement puts the object: a canonical orientation at the workspace centre, or
+    None for "random" (where the trial's seed says)."""
+    return None if placement == "random" else yaw_pose(*PLACE_CENTRE, canonical_yaw(placement))
 
 
 def controls_msg(choice: samplers.Choice) -> GraspControls:

@@ -13,6 +13,9 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 
+from rclpy.callback_groups import CallbackGroup
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from cassl_base.ros_time import to_seconds
@@ -21,6 +24,7 @@ from robotiq_3f_interfaces.msg import Status
 
 KEPT_FRAMES = 12  # RGB and depth images kept per stream, by stamp
 CLOCK_BACK = 5.0  # s: a frame or joint state this much older than the clock comes from a restarted sim
+FRAME_QUEUE = 30  # camera images queued a stream: one dropped under load would change a trial's detection
 
 
 def stamp_of(msg) -> float:
@@ -48,6 +52,20 @@ class Sensors:
         self.hand_status: Status | None = None
         self.hand_status_published = 0  # ns
         self.detections: OrderedDict[float, DetectedObjects] = OrderedDict()  # by stamp, the latest KEPT_FRAMES
+
+    def subscribe(self, node: Node, namespace: str, group: CallbackGroup) -> None:
+        """Feed this from one robot's streams (under `namespace`)."""
+        images = QoSProfile(depth=FRAME_QUEUE, reliability=ReliabilityPolicy.RELIABLE)
+        ns = namespace
+        node.create_subscription(Image, f"{ns}/head_camera/rgb/image_raw", self.on_rgb, images, callback_group=group)
+        node.create_subscription(Image, f"{ns}/head_camera/depth_registered/image_raw", self.on_depth, images,
+                                 callback_group=group)  # two-argument callbacks get rclpy's MessageInfo
+        node.create_subscription(CameraInfo, f"{ns}/head_camera/rgb/camera_info", self.on_info, images,
+                                 callback_group=group)
+        node.create_subscription(JointState, f"{ns}/joint_states", self.on_joints, 10, callback_group=group)
+        node.create_subscription(Status, f"{ns}/gripper/status", self.on_hand_status, 10, callback_group=group)
+        node.create_subscription(DetectedObjects, f"{ns}/perception/objects", self.on_detections, 10,
+                                 callback_group=group)
 
     def forget(self) -> None:
         """Drop the frames, clock, joint state and detections (a respawned sim's clock starts again)."""

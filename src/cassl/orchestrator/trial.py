@@ -26,10 +26,9 @@ from sensor_msgs.msg import Image
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
-from cassl.orchestrator.records import yaw_pose
+from cassl.orchestrator.records import placement_pose
 from cassl_base.camera import Intrinsics
 from cassl_base.hand import effort_of
-from cassl_base.workcell import WORKSPACE, canonical_yaw
 from cassl_learner import samplers
 from cassl_msgs.msg import DetectedObject, DetectedObjects, GraspTrial
 from cassl_planner import cartesian
@@ -37,7 +36,6 @@ from cassl_planner.grasp import grasp_poses_at_pixel
 from cassl_planner.ik import ArmIK
 from cassl_planner.joint_trajectory import Trajectory
 
-PLACE_CENTRE = (sum(WORKSPACE[0]) / 2, sum(WORKSPACE[1]) / 2)  # canonical placements, base_link [m]
 TIMES = ("perception", "policy", "planning", "execution")  # what a trial's durations are summed under
 
 
@@ -176,7 +174,7 @@ def quasi_random(trial: PlannedTrial, sampling: Sampling, seen: Seen) -> Decisio
 
 def _trial(robot: Robot, trial: PlannedTrial, sampling: Sampling, result: TrialResult) -> None:
     reset_at = robot.reset()
-    pose = None if trial.placement == "random" else yaw_pose(*PLACE_CENTRE, canonical_yaw(trial.placement))
+    pose = placement_pose(trial.placement)
     placed, placed_at = robot.place(trial.object_id, trial.seed, pose)
     result.object_pose = placed or pose or result.object_pose
     with _timed(result, "perception"):

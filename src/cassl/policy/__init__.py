@@ -1,1 +1,2 @@
-"""ROS-free core of the policy server: checking GetGraspPolicy requests and answering them with the learner."""
+"""The policy server: checking GetGraspPolicy requests and answering them with the learner (service_core.py,
+ROS-free), and its node (node.py)."""

@@ -12,7 +12,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from cassl_base import description as rd
 from cassl_base.image_conversion import camera_info_msg, to_image_msg
 from cassl_base.ros_time import time_msg
-from cassl_sim.nodes.shared_world import SharedWorld
+from cassl_sim.handlers.shared_world import SharedWorld
 
 CAMERA_QUEUE = 30  # frames a camera publisher keeps for a reliable reader that fell behind (2 s at 15 Hz)
 

@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 from cassl_base import description as rd
 from cassl_base.ros_time import time_msg, to_seconds
 from cassl_msgs.action import ExecuteTrajectory
-from cassl_sim.nodes.shared_world import SharedWorld
+from cassl_sim.handlers.shared_world import SharedWorld
 from cassl_sim.trial import APPROACH_STOP_FORCE
 from cassl_sim.world import TIMESTEP, JointPath
 from control_msgs.action import FollowJointTrajectory

@@ -12,7 +12,7 @@ from rclpy.node import Node
 from cassl_base.ros_time import time_msg
 from cassl_msgs.srv import SceneCommand
 from cassl_sim import objects
-from cassl_sim.nodes.shared_world import SharedWorld
+from cassl_sim.handlers.shared_world import SharedWorld
 from cassl_sim.world import TIMESTEP
 
 

@@ -9,10 +9,10 @@ once. The depth noise of the k-th frame after a scene command (place, clear, res
 command's seed, k), so the same scene gives the same frames whatever came before. Every stamp is sim time, published
 on `clock` (/clock in the root namespace). Action and service callbacks only set commands and wait for
 conditions the simulation thread checks after every step; every PyBullet call runs under one lock
-(shared_world.py). The interfaces are one handler each over that world: arm_controller.py (the arm's
-FollowJointTrajectory and guarded_move), gripper_driver.py (the Robotiq driver's), head_camera.py and
-scene_service.py (/sim/scene and placement); this node reads the parameters, wires them and runs the loop
-that steps the physics and publishes the joint states, the wrist's force and the clock.
+(handlers/shared_world.py). The interfaces are one handler each over that world, in handlers/:
+arm_controller.py (the arm's FollowJointTrajectory and guarded_move), gripper_driver.py (the Robotiq driver's),
+head_camera.py and scene_service.py (/sim/scene and placement); this node reads the parameters, wires them and
+runs the loop that steps the physics and publishes the joint states, the wrist's force and the clock.
 With `pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle
 inside their own call): between goals the scene is at rest, the clock follows the wall clock and nothing is
 stepped, so a trial's physics depends only on its commands, never on how long other nodes took. With
@@ -43,11 +43,11 @@ from cassl_base import description as rd
 from cassl_base.errors import ConfigError
 from cassl_base.ros_time import time_msg
 from cassl_sim import objects
-from cassl_sim.nodes.arm_controller import ArmController
-from cassl_sim.nodes.gripper_driver import GripperDriver
-from cassl_sim.nodes.head_camera import HeadCamera
-from cassl_sim.nodes.scene_service import SceneService
-from cassl_sim.nodes.shared_world import SharedWorld
+from cassl_sim.handlers.arm_controller import ArmController
+from cassl_sim.handlers.gripper_driver import GripperDriver
+from cassl_sim.handlers.head_camera import HeadCamera
+from cassl_sim.handlers.scene_service import SceneService
+from cassl_sim.handlers.shared_world import SharedWorld
 from cassl_sim.world import SimWorld
 
 IDLE_WAKE = 0.05  # s (wall): longest sleep of the paused simulation thread between its streams

@@ -20,7 +20,7 @@ from cassl_base.hand import (
     validate_gripper_command,
 )
 from cassl_sim.gripper import CLOSE_RATE, FINGER_SHARE, PROXIMAL_LEVER, STALL_RATE
-from cassl_sim.nodes.shared_world import SharedWorld
+from cassl_sim.handlers.shared_world import SharedWorld
 from cassl_sim.trial import TIPS_CROSSED
 from cassl_sim.world import TIMESTEP
 from control_msgs.action import GripperCommand

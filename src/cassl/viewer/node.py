@@ -20,7 +20,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from cassl.bag.typestore import cassl_typestore
-from cassl.recorder_node import message_class
+from cassl.recorder.node import message_class
 from cassl_base.errors import ConfigError
 
 

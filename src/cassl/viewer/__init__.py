@@ -1,0 +1,1 @@
+"""The viewer node: the running graph served to Foxglove over its WebSocket protocol."""
