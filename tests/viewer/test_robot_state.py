@@ -78,3 +78,17 @@ def _matrix(t) -> np.ndarray:
     r, p = t.transform.rotation, t.transform.translation
     m[:3, :3], m[:3, 3] = quaternion_matrix((r.x, r.y, r.z, r.w)), (p.x, p.y, p.z)
     return m
+
+
+def test_robot_state_sends_changed_states_at_most_publish_frequency_times_a_second(start_node, ros_node,
+                                                                                  spin_until):
+    tf: list[TFMessage] = []
+    ros_node.create_subscription(TFMessage, "tf", tf.append, 50)
+    joints = ros_node.create_publisher(JointState, "joint_states", 50)
+    start_node("robot_state", parameters={"publish_frequency": 0.2})
+    assert spin_until(ros_node, lambda: joints.get_subscription_count(), 30)
+    for i in range(20):  # every state another one
+        joints.publish(JointState(name=list(rd.ARM_JOINTS), position=[0.01 * i] * len(rd.ARM_JOINTS)))
+    assert spin_until(ros_node, lambda: tf, 10)
+    spin_until(ros_node, lambda: len(tf) > 1, 1.0)
+    assert len(tf) == 1, f"{len(tf)} /tf messages for 20 joint states in well under 5 s"

@@ -3,8 +3,9 @@ robot_state_publisher does, for viewers (Foxglove's 3-D panel, RViz) and bags.
 
 Publishes `robot_description` (std_msgs/String, the URDF of cassl_base.description, transient local) and
 `tf_static` (every fixed joint, transient local, stamped 0: static transforms hold at every time) once, and
-on `tf` the moving joints of each `joint_states` message (stamped with it) whose positions differ from the
-last ones sent, or `keepalive` s after them (the arm at rest between goals sends almost nothing).
+on `tf` the moving joints of a `joint_states` message (stamped with it) whose positions differ from the
+last ones sent, at most `publish_frequency` times a second (20 Hz, robot_state_publisher's default), or
+`keepalive` s after them (the arm at rest between goals sends almost nothing).
 `frame_prefix` is put before every frame id (several robots in one viewer). Topics are relative, so a robot's
 namespace holds its own.
 """
@@ -47,8 +48,10 @@ class RobotStateNode(Node):
         super().__init__("robot_state", **kwargs)
         self.prefix = str(self.declare_parameter("frame_prefix", "").value)
         self.keepalive = float(self.declare_parameter("keepalive", 1.0).value)
-        if not self.keepalive > 0:
-            raise ConfigError("robot_state: keepalive must be > 0 s")
+        frequency = float(self.declare_parameter("publish_frequency", 20.0).value)
+        if not self.keepalive > 0 or not frequency > 0:
+            raise ConfigError("robot_state: keepalive and publish_frequency must be > 0")
+        self.period = 1.0 / frequency
         description = rd.urdf(include_head=True)
         joints = urdf_joints(description)
         self.moving = {j.name: j for j in joints if j.axis is not None}
@@ -64,8 +67,9 @@ class RobotStateNode(Node):
     def _on_joints(self, msg: JointState) -> None:
         state = (tuple(msg.name), tuple(msg.position))
         now = time.monotonic()
-        if state == self.last and now - self.last_sent < self.keepalive:
-            return
+        since = now - self.last_sent
+        if since < self.period or (state == self.last and since < self.keepalive):
+            return  # a changed state dropped here goes out with the next message after the period
         self.last, self.last_sent = state, now
         self.tf_pub.publish(TFMessage(transforms=[
             transform_msg(self.moving[name], position, self.prefix, msg.header.stamp)
