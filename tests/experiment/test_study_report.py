@@ -10,10 +10,10 @@ import pytest
 from synthetic_executor import SyntheticExecutor
 
 from cassl.cli import main
-from cassl.commands.report import write_report
 from cassl.experiment.profile import load_profile
 from cassl.experiment.study import Study
 from cassl.report.stats import mcnemar_exact
+from cassl.report.writer import write_report
 
 SPLITS = {"train": [f"t{i}" for i in range(6)], "A": [f"t{i}" for i in range(3)], "B": ["b0", "b1", "b2", "b3"]}
 METHODS = ("cassl", "random_exploration", "staged")

@@ -20,7 +20,7 @@ pytest.importorskip("rclpy")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
-from cassl.commands.run import GRAPHS  # noqa: E402
+from cassl.launch.experiment import GRAPHS  # noqa: E402
 from cassl.launch.launcher import die_with_parent  # noqa: E402
 from cassl.orchestrator.bags import closed_bags  # noqa: E402
 from cassl.ros_env import claim_domain_id, ros_environment  # noqa: E402

@@ -98,7 +98,8 @@ def test_a_bad_port_is_refused_in_one_line(start_node, port, tmp_path):
 def test_run_view_adds_the_viewer_and_several_robots_give_it_each_robots_topics():
     import dataclasses
 
-    from cassl.commands.run import GRAPHS, VIEWER, add_arguments
+    from cassl.commands.run import add_arguments
+    from cassl.launch.experiment import GRAPHS, VIEWER
     from cassl.launch.graph import load_graph
     from cassl.launch.robots import with_robots
 

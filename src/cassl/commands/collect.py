@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cassl.commands.run import add_graph_arguments, run_graph
 from cassl.experiment.profile import load_profile
+from cassl.launch.experiment import add_graph_arguments, run_graph
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

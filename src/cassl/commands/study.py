@@ -15,10 +15,10 @@ import argparse
 import subprocess
 from pathlib import Path
 
-from cassl.commands.run import add_graph_arguments, run_graph
 from cassl.experiment.algorithm import write_json
 from cassl.experiment.methods import METHODS, check_methods
 from cassl.experiment.profile import PROFILE_DIR, load_profile
+from cassl.launch.experiment import add_graph_arguments, run_graph
 from cassl_base.errors import ConfigError
 
 
