@@ -15,6 +15,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from cassl_base import description as rd
+from cassl_base.actions import RESULT_TIMEOUT
 from cassl_base.ros_time import time_msg, to_seconds
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_sim.handlers.shared_world import SharedWorld
@@ -77,11 +78,12 @@ class ArmController:
         self.shared = shared
         self.server = ActionServer(node, FollowJointTrajectory, "arm_controller/follow_joint_trajectory",
                                    self._follow_joint_trajectory, goal_callback=self._arm_goal,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group,
+                                   result_timeout=RESULT_TIMEOUT)
         self.guarded_server = ActionServer(node, ExecuteTrajectory, "guarded_move", self._guarded_move,
                                            goal_callback=self._arm_goal,
                                            cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                           callback_group=group) if guarded else None
+                                           callback_group=group, result_timeout=RESULT_TIMEOUT) if guarded else None
 
     def _arm_goal(self, _goal) -> GoalResponse:
         return GoalResponse.REJECT if self.shared.busy_arm else GoalResponse.ACCEPT

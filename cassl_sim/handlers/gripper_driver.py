@@ -8,6 +8,7 @@ from rclpy.action import ActionServer, GoalResponse
 from rclpy.node import Node
 
 from cassl_base import description as rd
+from cassl_base.actions import RESULT_TIMEOUT
 from cassl_base.hand import (
     CLOSED_POSITION,
     FORCE_RANGE,
@@ -38,7 +39,8 @@ class GripperDriver:
     def __init__(self, node: Node, shared: SharedWorld, group) -> None:
         self.node, self.shared = node, shared
         self.server = ActionServer(node, GripperCommand, "gripper/gripper_cmd", self._gripper_cmd,
-                                   goal_callback=self._gripper_goal, callback_group=group)
+                                   goal_callback=self._gripper_goal, callback_group=group,
+                                   result_timeout=RESULT_TIMEOUT)
         self.mode_srv = node.create_service(ChangeGraspingMode, "gripper/change_grasping_mode",
                                             self._change_grasping_mode, callback_group=group)
         self.status_pub = node.create_publisher(Status, "gripper/status", 10)

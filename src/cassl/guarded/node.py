@@ -26,6 +26,7 @@ from sensor_msgs.msg import JointState
 from cassl.guarded.contact import ContactConfig, ContactWatch, on_table
 from cassl.orchestrator.calls import SafeActionClient, wait_future
 from cassl_base import description as rd
+from cassl_base.actions import RESULT_TIMEOUT
 from cassl_base.errors import ConfigError
 from cassl_base.workcell import TABLE_HEIGHT
 from cassl_msgs.action import ExecuteTrajectory
@@ -59,7 +60,8 @@ class GuardedMoveNode(Node):
         self.create_subscription(WrenchStamped, "wrist_wrench", self._on_wrench, 10, callback_group=group)
         self.create_subscription(JointState, "joint_states", self._on_joints, 10, callback_group=group)
         self.server = ActionServer(self, ExecuteTrajectory, "guarded_move", self._execute,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group,
+                                   result_timeout=RESULT_TIMEOUT)
         self.get_logger().info(f"guarded_move up: {arm_action}, stops at {self.config.force:g} N on wrist_wrench")
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
