@@ -11,7 +11,6 @@ to feed perception and the policy server without the sim. Runs in the caller's R
 from __future__ import annotations
 
 import argparse
-import importlib
 import signal
 import time
 from pathlib import Path
@@ -30,15 +29,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--wait-for", type=int, default=0, metavar="N",
                         help="wait until every topic has N subscribers before the first message")
     parser.add_argument("--qos-depth", type=int, default=100, help="publisher queue depth")
-
-
-def message_class(msgtype: str) -> type:
-    """The rclpy message class of 'pkg/msg/Name'."""
-    package, _, name = msgtype.partition("/msg/")
-    try:
-        return getattr(importlib.import_module(f"{package}.msg"), name)
-    except (ImportError, AttributeError):
-        raise ConfigError(f"message type {msgtype} is not installed for rclpy") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -76,14 +66,15 @@ def publish(reader, connections: list, args: argparse.Namespace) -> int:
     """Publish the connections' messages with the recorded timing; return 0 when done."""
     import rclpy
     from rclpy.duration import Duration
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.signals import SignalHandlerOptions
+
+    from cassl.messages import message_class, topic_qos
 
     signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C: KeyboardInterrupt, even when started
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)  # with SIGINT ignored (a background job)
     node = rclpy.create_node("cassl_replay")
     try:
-        qos = QoSProfile(depth=args.qos_depth, reliability=ReliabilityPolicy.RELIABLE)
+        qos = topic_qos(args.qos_depth)
         publishers = {c.topic: node.create_publisher(message_class(c.msgtype), c.topic, qos) for c in connections}
         while min(p.get_subscription_count() for p in publishers.values()) < args.wait_for:
             time.sleep(0.05)

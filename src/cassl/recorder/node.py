@@ -14,28 +14,17 @@ of `flush_topics`), with a warning, and counted when the bag closes.
 
 from __future__ import annotations
 
-import importlib
 import time
 from pathlib import Path
 
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from cassl.bag.writer import ThreadedBagWriter
+from cassl.messages import message_class, topic_qos
 from cassl_base.codes import TRIALS_TOPIC
 from cassl_base.errors import EXIT_DISK_FULL, ConfigError, NodeFinished
-
-
-def message_class(msgtype: str) -> type:
-    """Import the rclpy class of a type name like 'sensor_msgs/msg/Image'."""
-    package, kind, name = (msgtype.split("/") + ["", ""])[:3]
-    if kind not in {"msg"} or not package or not name:
-        raise ConfigError(f"bad message type '{msgtype}': expected PACKAGE/msg/NAME")
-    try:
-        return getattr(importlib.import_module(f"{package}.msg"), name)
-    except (ImportError, AttributeError):
-        raise ConfigError(f"unknown message type '{msgtype}'") from None
 
 
 def unique_bag_path(bag_dir: Path, name: str) -> Path:
@@ -69,14 +58,7 @@ class RecorderNode(Node):
         if flush_period <= 0 or max_backlog_mb <= 0:
             raise ConfigError("parameters 'flush_period' and 'max_backlog_mb' must be > 0")
         classes = {topic: message_class(msgtype) for topic, msgtype in zip(topics, types)}
-        qos = {
-            topic: QoSProfile(
-                history=HistoryPolicy.KEEP_LAST, depth=depth,
-                reliability=ReliabilityPolicy.BEST_EFFORT if topic in best_effort else ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL if topic in latched else DurabilityPolicy.VOLATILE,
-            )
-            for topic in topics
-        }
+        qos = {topic: topic_qos(depth, topic in best_effort, topic in latched) for topic in topics}
         self.writer = ThreadedBagWriter(
             unique_bag_path(bag_dir, bag_name), storage,
             [(topic, msgtype, [bag_qos(qos[topic])]) for topic, msgtype in zip(topics, types)],

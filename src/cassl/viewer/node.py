@@ -17,10 +17,9 @@ import time
 import foxglove
 from foxglove.websocket import ServerListener
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from cassl.bag.typestore import cassl_typestore
-from cassl.recorder.node import message_class
+from cassl.messages import message_class, topic_qos
 from cassl_base.errors import ConfigError
 
 
@@ -66,11 +65,8 @@ class ViewerNode(Node):
             definition = store.generate_msgdef(msgtype)[0].encode()
             channel = foxglove.Channel(topic, message_encoding="cdr", context=self.foxglove_context,
                                        schema=foxglove.Schema(name=msgtype, encoding="ros2msg", data=definition))
-            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL if topic in latched
-                             else DurabilityPolicy.VOLATILE)
-            self.create_subscription(cls, topic, lambda data, c=channel, t=topic: self._forward(c, t, data), qos,
-                                     raw=True)
+            self.create_subscription(cls, topic, lambda data, c=channel, t=topic: self._forward(c, t, data),
+                                     topic_qos(depth, latched=topic in latched), raw=True)
         self.latched = latched
         self.get_logger().info(f"viewer: Foxglove WebSocket on ws://{host}:{self.server.port} "
                                f"({len(topics)} topics)")
