@@ -3,6 +3,7 @@ detects a placed object (checked against the sim's segmentation), publishes the 
 request (from the next frames, or from those stamped after a given time, received already or not), and
 reports a learning timeout."""
 
+import time
 from itertools import cycle, islice
 from pathlib import Path
 
@@ -62,6 +63,16 @@ def _stream(ros_node, spin_until, camera, frames, until=lambda: False, period=0.
     return spin_until(ros_node, until, settle)
 
 
+def _quiet(ros_node, spin_until, received: list, quiet: float, most: float) -> bool:
+    """Spin until nothing has arrived in `received` for `quiet` s (at most `most` s in all)."""
+    deadline = time.monotonic() + most
+    while time.monotonic() < deadline:
+        count = len(received)
+        if not spin_until(ros_node, lambda: len(received) > count, quiet):
+            return True
+    return False
+
+
 def _until_learned(frames, most: int = 200):
     """`frames` over and over (at most `most`): a learning request is answered from the frames that reach
     perception after it, however late it handles the request or however many frames a loaded machine drops."""
@@ -112,9 +123,10 @@ def test_perception_node_detects_relearns_and_draws(world, start_node, ros_node,
     assert _stream(ros_node, spin_until, camera, scene, lambda: len(received) >= 2)
     assert all(len(m.objects) == 0 for m in received)
 
-    # no frames: the service says so after learn_timeout (once perception has answered the last frame sent: one
-    # still queued when the request came would be learned)
-    assert spin_until(ros_node, lambda: received[-1].header.stamp.sec == camera.count, 10)
+    # no frames: the service says so after learn_timeout (once perception has gone quiet: a frame still queued
+    # when the request came would be learned; waiting for the last frame's answer hangs when a loaded machine
+    # drops that frame)
+    assert _quiet(ros_node, spin_until, received, 2.0, 15)
     future = learn.call_async(LearnBackground.Request())
     assert spin_until(ros_node, future.done, LEARN_TIMEOUT + 10)
     assert not future.result().success and f"within {LEARN_TIMEOUT} s" in future.result().message
