@@ -20,6 +20,7 @@ COMMANDS = {
     "demo": ("cassl.commands.demo", "run the backbone demo graph, record it and read the bag back"),
     "bag": ("cassl.commands.bag", "inspect or recover rosbag2 bags"),
     "watch": ("cassl.commands.watch", "print a running graph's trials as they are recorded"),
+    "health": ("cassl.commands.health", "exit 0 when every node of the running graphs is discovered (HEALTHCHECK)"),
     "nodes": ("cassl.commands.nodes", "list the nodes the launcher can start"),
     "curriculum": ("cassl.commands.curriculum", "rank the controls by Eqn. 2 from sensitivity indices (JSON)"),
     "analyze": ("cassl.commands.analyze", "sensitivity indices and curriculum from the trial records in bags"),
@@ -65,6 +66,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return importlib.import_module(COMMANDS[args.command][0]).run(args)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.filename is None:  # not a path the command was given or makes: a fault to see whole
+            raise
+        print(f"error: {exc.filename}: {exc.strerror}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

@@ -14,8 +14,10 @@ from cassl.cli import main
     (["replay", "{d}/notabag"], "is not a rosbag2 bag"),
     (["analyze", "{d}/notabag"], "is not a rosbag2 bag"),
     (["report", "{d}/notabag"], "no such folder"),
+    (["run", "--profile", "smoke", "--run-dir", "/sys/cassl-run"], "/sys/cassl-run: Operation not permitted"),
+    (["demo", "--run-dir", "/sys/cassl-demo"], "/sys/cassl-demo: Operation not permitted"),
 ])
-def test_a_folder_that_is_no_bag_or_run_is_one_line_and_exit_2(tmp_path, capsys, args, says):
+def test_a_folder_that_is_no_bag_or_run_or_cannot_be_made_is_one_line_and_exit_2(tmp_path, capsys, args, says):
     (tmp_path / "notabag").mkdir()
     assert main([a.format(d=tmp_path) for a in args]) == 2
     err = capsys.readouterr().err

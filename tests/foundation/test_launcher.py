@@ -7,11 +7,14 @@ import subprocess
 import sys
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 import yaml
 
+from cassl.launch.graph import load_graph
+from cassl.launch.health import Manifest
 from cassl.launch.launcher import RESPAWN_LIMIT, die_with_parent
 from cassl.ros_env import remove_stale_shared_memory
 
@@ -292,3 +295,39 @@ def test_unknown_topic_type_is_a_clear_error_with_exit_2(tmp_path, ros_env):
     assert "error: recorder: unknown message type 'foo_msgs/msg/Nope'" in launch.output()
     assert "required node 'recorder' exited with code 2 (bad configuration)" in launch.output()
     assert "Traceback" not in launch.output()
+
+
+def test_health_finds_every_node_of_a_running_graph_and_names_one_missing(tmp_path, ros_env):
+    """`cassl health RUN_DIR` exits 0 once the graph's nodes are discovered; a manifest naming a node that no
+    process runs is unhealthy, that node named; a stopped graph leaves no manifest."""
+    launch = started_graph(tmp_path, ros_env)
+    health = lambda run_dir, *extra: subprocess.run(  # noqa: E731
+        [sys.executable, "-m", "cassl.cli", "health", str(run_dir), *extra], env=ros_env, capture_output=True,
+        text=True, timeout=60)
+    ok = health(tmp_path / "run")
+    assert ok.returncode == 0 and "all 3 nodes discovered" in ok.stdout, ok.stdout + ok.stderr
+
+    manifest = Manifest.of(load_graph(demo_graph(tmp_path)), ros_env, tmp_path / "other")
+    manifest = replace(manifest, pid=os.getpid(), nodes=(*manifest.nodes, "/robot_0/absent"))
+    (tmp_path / "other").mkdir()
+    manifest.write()
+    try:
+        bad = health(tmp_path / "other", "--timeout", "3")
+    finally:
+        manifest.remove()
+    assert bad.returncode == 1 and "not discovered in 3 s: " in bad.stderr, bad.stdout + bad.stderr
+    assert bad.stderr.strip().endswith("/robot_0/absent")  # (the others may not all have answered in 3 s)
+
+    launch.process.send_signal(signal.SIGINT)
+    assert launch.wait(60) == 0, launch.output()
+    gone = health(tmp_path / "run")
+    assert gone.returncode == 1 and "no graph is running from" in gone.stderr
+
+
+def test_the_demo_records_every_answer_of_its_policy_stand_in(tmp_path, ros_env):
+    """`cassl demo` calls the policy stand-in as soon as it is up: every answer is in the bag, however late
+    discovery pairs the stand-in with the recorder."""
+    demo = subprocess.run([sys.executable, "-m", "cassl.cli", "demo", "--seconds", "1", "--run-dir",
+                           str(tmp_path / "demo")], env=ros_env,  # a free domain of its own, as a user runs it
+                          capture_output=True, text=True, timeout=120)
+    assert demo.returncode == 0 and "trial records: 10 of 10 expected" in demo.stdout, demo.stdout[-2000:]

@@ -50,7 +50,7 @@ def record_stream(start_node, ros_node, spin_until, params: dict, camera_subscri
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
-def test_recorder_loses_nothing_and_plain_rosbags_reads_it(storage, tmp_path, start_node, ros_node, spin_until):
+def test_recorder_loses_nothing_and_plain_rosbags_and_mcap_read_it(storage, tmp_path, start_node, ros_node, spin_until):
     recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, storage))
     assert camera.wait(30) == 0
     bag = tmp_path / "bags" / "rec"
@@ -83,19 +83,12 @@ def test_recorder_loses_nothing_and_plain_rosbags_reads_it(storage, tmp_path, st
                 assert msg.controls.force == 15.0 + msg.trial_id and msg.object_id == f"obj{msg.trial_id}"
         assert rgb_seen == depth_seen == set(range(FRAMES))
         assert trial_ids == list(range(TRIALS))
+    if storage == "mcap":  # and the independent mcap reader reads it too
+        from mcap_ros2.reader import read_ros2_messages
 
-
-def test_mcap_bag_reads_with_the_independent_mcap_reader(tmp_path, start_node, ros_node, spin_until):
-    from mcap_ros2.reader import read_ros2_messages
-
-    recorder, camera = record_stream(start_node, ros_node, spin_until, recorder_params(tmp_path, "mcap"))
-    assert camera.wait(30) == 0
-    assert _settled(tmp_path / "bags" / "rec", quiet=2.5, timeout=60)  # every message received first
-    os.killpg(recorder.pid, signal.SIGINT)
-    assert recorder.wait(15) == 0
-    (mcap_file,) = (tmp_path / "bags" / "rec").glob("*.mcap")
-    trial_ids = [m.ros_msg.trial_id for m in read_ros2_messages(str(mcap_file), topics=["/cassl/trials"])]
-    assert trial_ids == list(range(TRIALS))
+        (mcap_file,) = bag.glob("*.mcap")
+        trial_ids = [m.ros_msg.trial_id for m in read_ros2_messages(str(mcap_file), topics=["/cassl/trials"])]
+        assert trial_ids == list(range(TRIALS))
 
 
 def _settled(bag, quiet: float, timeout: float) -> bool:

@@ -19,7 +19,7 @@ GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seconds", type=float, default=5.0, help="how long to record")
+    parser.add_argument("--seconds", type=float, default=5.0, help="seconds to go on recording after the last policy call")
     parser.add_argument("--requests", type=int, default=10, help="policy service calls to make")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--run-dir", type=Path, help="output folder (default runs/demo-TIME)")
@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def call_policy(requests: int, seconds: float) -> int:
-    """Wait for a camera frame, call the policy service `requests` times, keep recording for `seconds`."""
+    """Wait for a camera frame, call the policy service `requests` times, record `seconds` more."""
     import rclpy
     from sensor_msgs.msg import Image
 
@@ -70,7 +70,8 @@ def call_policy(requests: int, seconds: float) -> int:
             future = client.call_async(request)
             rclpy.spin_until_future_complete(node, future, timeout_sec=5.0)
             answered += bool(future.result() and future.result().success)
-        while time.monotonic() - start < seconds:
+        last = time.monotonic()
+        while time.monotonic() - last < seconds:
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
         node.destroy_node()

@@ -19,7 +19,10 @@ from cassl_base.image_conversion import from_image_msg, to_image_msg
 from cassl_msgs.msg import GraspControls, GraspTrial
 from cassl_msgs.srv import GetGraspPolicy
 
-TRIAL_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+# transient local: a recorder whose subscription is matched after the first answers still gets them (the demo
+# calls the service as soon as it is up, before discovery has necessarily paired the echo with the recorder)
+TRIAL_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class PolicyEcho(Node):

@@ -11,7 +11,8 @@ graph as any other. Each crash of a respawned node is a line of RUN_DIR/respawns
 code), written at once: the orchestrator re-runs a trial during which the log grew. Every child asks the
 kernel for SIGKILL should the launcher itself die (PR_SET_PDEATHSIG), so no child outlives it. Before the
 graph starts, before a node is restarted and after the graph stops, the Fast DDS shared memory left by killed
-processes is removed (cassl.ros_env.remove_stale_shared_memory).
+processes is removed (cassl.ros_env.remove_stale_shared_memory). While it runs, its manifest (cassl.launch.health)
+says which nodes `cassl health` should find.
 Exit code: 0 after a requested stop or a required node finishing with 0; the node's code (2 for bad
 configuration, 4 when it could not write to disk, else 1) when a required node fails; CRASHED (3) when
 it was killed by a signal.
@@ -30,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cassl.launch.graph import Graph, NodeSpec
+from cassl.launch.health import Manifest
 from cassl.ros_env import remove_stale_shared_memory
 from cassl_base.errors import EXIT_DISK_FULL, ConfigError
 
@@ -78,6 +80,8 @@ class Launcher:
     def run(self) -> int:
         """Start every node, wait for a stop, stop every node; return the exit code."""
         previous = {s: signal.signal(s, lambda *_: self._stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+        manifest = Manifest.of(self.graph, self.env, self.run_dir)
+        manifest.write()
         try:
             code = 0
             self._remove_stale_shared_memory()
@@ -96,6 +100,7 @@ class Launcher:
             self._remove_stale_shared_memory()
             return code
         finally:
+            manifest.remove()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
 
@@ -202,4 +207,9 @@ def run_single_process(graph: Graph, env: dict[str, str], run_dir: Path) -> int:
     os.environ.clear()
     os.environ.update(env)
     os.chdir(run_dir)
-    return spin_nodes([(spec.node, spec.name, spec.ros_args(run_dir)) for spec in graph.nodes])
+    manifest = Manifest.of(graph, env, run_dir)
+    manifest.write()
+    try:
+        return spin_nodes([(spec.node, spec.name, spec.ros_args(run_dir)) for spec in graph.nodes])
+    finally:
+        manifest.remove()
