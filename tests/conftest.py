@@ -15,6 +15,16 @@ import pytest
 from cassl.launch.launcher import die_with_parent
 from cassl.ros_env import claim_domain_id, remove_stale_shared_memory, ros_environment
 
+# The files whose graphs take minutes, first: scripts/test runs the suite on pytest-xdist workers a file at a time,
+# and the other files then fill the time around these instead of leaving one worker on them at the end.
+LONGEST_FIRST = ("tests/orchestrator/test_run.py", "tests/orchestrator/test_split_graph.py",
+                 "tests/orchestrator/test_fetch_graph.py")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    first = {path: rank for rank, path in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: first.get(item.nodeid.split("::")[0], len(first)))  # stable: the rest as collected
+
 
 @pytest.fixture
 def ros_env(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:

@@ -19,7 +19,7 @@ GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seconds", type=float, default=5.0, help="seconds to go on recording after the last policy call")
+    parser.add_argument("--seconds", type=float, default=5.0, help="seconds to record after the last policy call")
     parser.add_argument("--requests", type=int, default=10, help="policy service calls to make")
     parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
     parser.add_argument("--run-dir", type=Path, help="output folder (default runs/demo-TIME)")
