@@ -5,6 +5,7 @@ learner's (recorder, perception, planner, policy server, orchestrator), joined b
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -32,6 +33,7 @@ from cassl_base.codes import Phase  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 LISTENER = Path(__file__).with_name("trial_listener.py")
+RECEIVED = re.compile(r"^received (\d+)$", re.MULTILINE)  # the listener's count line
 REASON = available()
 pytestmark = pytest.mark.skipif(REASON is not None, reason=f"no network namespaces here: {REASON}")
 
@@ -87,7 +89,8 @@ def _split_collect(tmp_path: Path, credentials: Path | None, strangers: dict) ->
     assert sorted(r.trial_id for r in records) == [t.trial_id for t in plan]  # every planned trial, once
     details = Counter(r.failure_detail for r in records if not r.success)
     assert any(r.success for r in records) and not all(r.success for r in records), details  # grasped through the link
-    return {name: int(text.split("received ")[-1]) if "received " in text else -1 for name, text in heard.items()}
+    counts = {name: RECEIVED.findall(text) for name, text in heard.items()}  # Fast DDS may log after the count
+    return {name: int(found[-1]) if found else -1 for name, found in counts.items()}
 
 
 def _printed(listener: subprocess.Popen) -> str:
