@@ -17,21 +17,8 @@ while [ $# -gt 0 ]; do
   shift
 done
 
-if [ "${LOCAL_BASE:-0}" = 1 ] && ! docker image inspect "$BASE" >/dev/null 2>&1; then
-  tarball="$ROOT/build/cassl-base.tar"
-  mkdir -p "$ROOT/build"
-  if [ ! -f "$tarball" ]; then
-    hook=()
-    if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
-      hook=(--customize-hook='mkdir -p "$1/usr/local/share/ca-certificates"
-                              cp /usr/local/share/ca-certificates/*.crt "$1/usr/local/share/ca-certificates/"
-                              chroot "$1" update-ca-certificates')
-    fi
-    mmdebstrap --variant=minbase --format=tar --include=ca-certificates "${hook[@]}" bookworm "$tarball.part"
-    mv "$tarball.part" "$tarball"
-  fi
-  docker import "$tarball" "$BASE"
-fi
+source "$ROOT/docker/local_base.sh"
+if [ "${LOCAL_BASE:-0}" = 1 ]; then local_base "$BASE" ca-certificates "$ROOT/build/cassl-base.tar"; fi
 
 mkdir -p "$ROOT/docker/wheels"
 cp -n "${TORCH_WHEEL_DIR:-/opt/wheels}"/torch-2.13.0+cpu-*.whl "$ROOT/docker/wheels/" 2>/dev/null || true

@@ -10,23 +10,13 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/docker/engine.sh"
+source "$ROOT/docker/local_base.sh"
 IMAGE=localhost/cassl-fresh:bookworm
 TESTS=("$@")
 [ ${#TESTS[@]} -gt 0 ] || TESTS=(tests/foundation/test_codes.py tests/learner/test_network.py tests/sim/test_core.py
                                  tests/sim/test_nodes.py)
 
-if ! docker image inspect "$IMAGE" >/dev/null 2>&1; then
-  tarball="$STATE/cassl-fresh.tar"
-  hook=()
-  if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then  # a host behind its own CA (as build.sh)
-    hook=(--customize-hook='mkdir -p "$1/usr/local/share/ca-certificates"
-                            cp /usr/local/share/ca-certificates/*.crt "$1/usr/local/share/ca-certificates/"
-                            chroot "$1" update-ca-certificates')
-  fi
-  mmdebstrap --variant=minbase --format=tar --include=python3,ca-certificates "${hook[@]}" bookworm "$tarball"
-  docker import "$tarball" "$IMAGE"
-  rm -f "$tarball"
-fi
+local_base "$IMAGE" python3,ca-certificates "$STATE/cassl-fresh.tar"
 
 clone="$STATE/fresh-clone"
 rm -rf "$clone"

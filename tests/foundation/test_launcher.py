@@ -310,11 +310,8 @@ def test_health_finds_every_node_of_a_running_graph_and_names_one_missing(tmp_pa
     manifest = Manifest.of(load_graph(demo_graph(tmp_path)), ros_env, tmp_path / "other")
     manifest = replace(manifest, pid=os.getpid(), nodes=(*manifest.nodes, "/robot_0/absent"))
     (tmp_path / "other").mkdir()
-    manifest.write()
-    try:
+    with manifest:
         bad = health(tmp_path / "other", "--timeout", "3")
-    finally:
-        manifest.remove()
     assert bad.returncode == 1 and "not discovered in 3 s: " in bad.stderr, bad.stdout + bad.stderr
     assert bad.stderr.strip().endswith("/robot_0/absent")  # (the others may not all have answered in 3 s)
 

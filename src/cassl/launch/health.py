@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,8 +34,7 @@ class Manifest:
 
     @classmethod
     def of(cls, graph: Graph, env: dict[str, str], run_dir: Path) -> "Manifest":
-        names = tuple(f"{spec.namespace.rstrip('/')}/{spec.name}" if spec.namespace else f"/{spec.name}"
-                      for spec in graph.nodes)
+        names = tuple(qualified_name(spec.namespace, spec.name) for spec in graph.nodes)
         shared = {k: v for k, v in env.items() if k.startswith(SHARED_PREFIXES)}
         tls = any(spec.environment for spec in graph.nodes)
         return cls(os.getpid(), str(run_dir), shared, names, tls)
@@ -43,13 +43,15 @@ class Manifest:
     def path(self) -> Path:
         return MANIFEST_DIR / f"launch-{self.pid}.json"
 
-    def write(self) -> None:
+    def __enter__(self) -> "Manifest":
+        """Written while the launcher runs: `with Manifest.of(...):`."""
         MANIFEST_DIR.mkdir(parents=True, exist_ok=True)
         partial = self.path.with_suffix(".part")
         partial.write_text(json.dumps({**self.__dict__, "nodes": list(self.nodes)}))
         partial.replace(self.path)
+        return self
 
-    def remove(self) -> None:
+    def __exit__(self, *exc) -> None:
         self.path.unlink(missing_ok=True)
 
     @classmethod
@@ -79,8 +81,13 @@ def running_manifests(directory: Path = MANIFEST_DIR) -> list[Manifest]:
 
 def missing_nodes(expected: tuple[str, ...], discovered: list[tuple[str, str]]) -> list[str]:
     """The expected fully qualified names not among the discovered (name, namespace) pairs."""
-    names = {f"{ns.rstrip('/')}/{name}" for name, ns in discovered}
+    names = {qualified_name(ns, name) for name, ns in discovered}
     return [n for n in expected if n not in names]
+
+
+def qualified_name(namespace: str, name: str) -> str:
+    """'/ns/name' ('/name' in the root namespace, given as '' or '/')."""
+    return f"{namespace.rstrip('/')}/{name}"
 
 
 def _alive(pid: int) -> bool:
@@ -95,8 +102,6 @@ def _alive(pid: int) -> bool:
 
 def probe(nodes: tuple[str, ...], timeout: float) -> list[str]:
     """The nodes not discovered within `timeout` s, from a participant in this process's environment."""
-    import time
-
     import rclpy
 
     context = rclpy.Context()

@@ -80,29 +80,27 @@ class Launcher:
     def run(self) -> int:
         """Start every node, wait for a stop, stop every node; return the exit code."""
         previous = {s: signal.signal(s, lambda *_: self._stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
-        manifest = Manifest.of(self.graph, self.env, self.run_dir)
-        manifest.write()
-        try:
-            code = 0
-            self._remove_stale_shared_memory()
-            for spec in self.graph.nodes:
-                if self._stop.is_set():
-                    break
-                self.children.append(self._start(spec))
-            while not self._stop.is_set():
-                code = self._check_children()
-                if code is not None:
-                    break
-                self._stop.wait(0.1)
-            else:
+        with Manifest.of(self.graph, self.env, self.run_dir):
+            try:
                 code = 0
-            self.stop()
-            self._remove_stale_shared_memory()
-            return code
-        finally:
-            manifest.remove()
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+                self._remove_stale_shared_memory()
+                for spec in self.graph.nodes:
+                    if self._stop.is_set():
+                        break
+                    self.children.append(self._start(spec))
+                while not self._stop.is_set():
+                    code = self._check_children()
+                    if code is not None:
+                        break
+                    self._stop.wait(0.1)
+                else:
+                    code = 0
+                self.stop()
+                self._remove_stale_shared_memory()
+                return code
+            finally:
+                for sig, handler in previous.items():
+                    signal.signal(sig, handler)
 
     def stop(self) -> None:
         """Stop the running children in reverse start order (a scheduled respawn is dropped)."""
@@ -207,9 +205,5 @@ def run_single_process(graph: Graph, env: dict[str, str], run_dir: Path) -> int:
     os.environ.clear()
     os.environ.update(env)
     os.chdir(run_dir)
-    manifest = Manifest.of(graph, env, run_dir)
-    manifest.write()
-    try:
+    with Manifest.of(graph, env, run_dir):
         return spin_nodes([(spec.node, spec.name, spec.ros_args(run_dir)) for spec in graph.nodes])
-    finally:
-        manifest.remove()
