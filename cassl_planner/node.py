@@ -40,6 +40,8 @@ CODES = {requests.OK: PlanArm.Request.RESULT_OK,
 class PlannerNode(Node):
     """Serves collision-free arm trajectories."""
 
+    single_threaded = True  # every callback in the default group, one at a time: one thread serves them as well
+
     def __init__(self, **kwargs) -> None:
         super().__init__("planner", **kwargs)
         p = self.declare_parameter

@@ -40,7 +40,7 @@ def spin_nodes(specs: Sequence[tuple[str, str, list[str]]]) -> int:
     code = 0
     try:
         classes = [load_node_class(name) for name, _, _ in specs]
-        # one thread for a node alone whose callbacks never block (its own threads wait): a far cheaper wake-up
+        # one thread for a node alone whose callbacks never wait on one another: a far cheaper wake-up
         single = len(classes) == 1 and getattr(classes[0], "single_threaded", False)
         executor = SingleThreadedExecutor() if single else MultiThreadedExecutor()
         for node_class, (_, label, ros_args) in zip(classes, specs):

@@ -22,6 +22,8 @@ from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 class PolicyServerNode(Node):
     """Answers grasp-policy requests from the current checkpoint; switches checkpoints on request."""
 
+    single_threaded = True  # every callback in the default group, one at a time: one thread serves them as well
+
     def __init__(self, **kwargs) -> None:
         super().__init__("policy_server", **kwargs)
         checkpoint = str(self.declare_parameter("checkpoint", "").value)

@@ -38,6 +38,8 @@ def unique_bag_path(bag_dir: Path, name: str) -> Path:
 class RecorderNode(Node):
     """Writes every message of the configured topics to a bag, flushing periodically."""
 
+    single_threaded = True  # every callback in the default group, one at a time: one thread serves them as well
+
     def __init__(self, **kwargs) -> None:
         super().__init__("recorder", **kwargs)
         p = self.declare_parameter

@@ -44,6 +44,8 @@ def transform_msg(joint: UrdfJoint, position: float, prefix: str, stamp) -> Tran
 class RobotStateNode(Node):
     """Publishes the robot model and the transforms of its links from the joint states."""
 
+    single_threaded = True  # every callback in the default group, one at a time: one thread serves them as well
+
     def __init__(self, **kwargs) -> None:
         super().__init__("robot_state", **kwargs)
         self.prefix = str(self.declare_parameter("frame_prefix", "").value)
