@@ -1,27 +1,26 @@
 """`sim_world`: the PyBullet world as Fetch-like ROS 2 drivers (camera, joint states, arm, gripper, scene, clock).
 
-One simulation thread builds the world (and its EGL context), renders, and advances the physics one 240 Hz
-step at a time, `real_time_factor` times as fast as the wall clock (0: as fast as it can); with
-`fast_forward_motions`, as fast as it can while an arm or gripper goal runs: then the camera pauses (a
-frame costs more than the motion) and joint states and clock keep their rates per wall second instead of
-per sim second. Placing objects restarts the camera's schedule: the first frame of the new scene follows at
-once. The depth noise of the k-th frame after a scene command (place, clear, reset) is drawn from (the
-command's seed, k), so the same scene gives the same frames whatever came before. Every stamp is sim time, published
-on `clock` (/clock in the root namespace). Action and service callbacks only set commands and wait for
-conditions the simulation thread checks after every step; every PyBullet call runs under one lock
-(handlers/shared_world.py). The interfaces are one handler each over that world, in handlers/:
+One simulation thread builds the world (and its EGL context), renders, and advances the physics one 240 Hz step at a
+time, `real_time_factor` times as fast as the wall clock (0: as fast as it can); with `fast_forward_motions`, as
+fast as it can while an arm or gripper goal runs: then the camera pauses (a frame costs more than the motion) and
+its period starts again when the goal ends (no frame is owed for the skipped time), and joint states and clock keep
+their rates per wall second instead of per sim second. Placing objects restarts the camera's schedule: the first
+frame of the new scene follows at once. The depth noise of the k-th frame after a scene command (place, clear,
+reset) is drawn from (the command's seed, k), so the same scene gives the same frames whatever came before. Every
+stamp is sim time, published on `clock` (/clock in the root namespace). Action and service callbacks only set
+commands and wait for conditions the simulation thread checks after every step; every PyBullet call runs under one
+lock (handlers/shared_world.py). The interfaces are one handler each over that world, in handlers/:
 arm_controller.py (the arm's FollowJointTrajectory and guarded_move), gripper_driver.py (the Robotiq driver's),
-head_camera.py and scene_service.py (/sim/scene and placement); this node reads the parameters, wires them and
-runs the loop that steps the physics and publishes the joint states, the wrist's force and the clock.
-With `pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle
-inside their own call): between goals the scene is at rest, the clock follows the wall clock and nothing is
-stepped, so a trial's physics depends only on its commands, never on how long other nodes took. With
-`kinematic_free_space`, free-space motions skip the dynamics: an arm trajectory without stop_on_contact while
-the gripper is open and the hand touches nothing is followed by setting the joints along it (every robot link
-checked against the table and objects at each point), and a gripper OPEN while the hand touches nothing sets
-the fingers open in the mode's spread (what the sim's own fast trial does).
-With `sim_services` false it serves only what a real robot offers (arm, hand, camera, joint states, the
-hand's force on `wrist_wrench` as a wrist force sensor's) and `placement`, the placement step a person
+head_camera.py and scene_service.py (/sim/scene and placement); this node reads the parameters, wires them and runs
+the loop that steps the physics and publishes the joint states, the wrist's force and the clock. With
+`pause_between_goals`, physics is stepped only while an arm or gripper goal runs (placements settle inside their own
+call): between goals the scene is at rest, the clock follows the wall clock and nothing is stepped, so a trial's
+physics depends only on its commands, never on how long other nodes took. With `kinematic_free_space`, free-space
+motions skip the dynamics: an arm trajectory without stop_on_contact while the gripper is open and the hand touches
+nothing is followed by setting the joints along it (every robot link checked against the table and objects at each
+point), and a gripper OPEN while the hand touches nothing sets the fingers open in the mode's spread (what the sim's
+own fast trial does). With `sim_services` false it serves only what a real robot offers (arm, hand, camera, joint
+states, the hand's force on `wrist_wrench` as a wrist force sensor's) and `placement`, the placement step a person
 answers on a real robot: no /sim/scene, no guarded_move (the guarded_move node then serves it as on a real arm).
 Topics, actions and units: see docs/sim.md.
 """
@@ -122,17 +121,20 @@ class SimWorldNode(Node):
         frames = Schedule(self.camera_rate)
         streams = (frames, Schedule(self.joint_state_rate), Schedule(self.clock_rate))
         wall0, sim0 = time.monotonic(), self.shared.world.time
+        was_fast = False
         while self.shared.running and self.context.ok():
             if self.shared.run_sim_calls():  # a placement's settling stepped the physics: pace from here
                 wall0, sim0 = time.monotonic(), self.shared.world.time
             if self.shared.scene_changed:
                 frames.restart()
                 self.shared.scene_changed = False
-            moving = self.shared.moving
+            fast = self.fast_forward_motions and self.shared.moving
+            if was_fast and not fast:  # no frame is owed for the skipped time: the camera's period starts now
+                frames.sent(self.shared.world.time, time.monotonic())
+            was_fast = fast
             if self.pause_between_goals and not self.shared.watches:  # no goal is waiting on physics
                 wall0, sim0 = self._idle(streams, wall0, sim0)
                 continue
-            fast = self.fast_forward_motions and moving
             now, wall = self.shared.world.time, time.monotonic()
             due = [stream.due(now, wall, fast) for stream in streams]
             due[0] = due[0] and not fast  # no frames while fast-forwarding: rendering costs more than the motion

@@ -316,6 +316,8 @@ def test_fast_forwarded_guarded_approach_stops_on_the_box_and_pauses_the_camera(
     assert spin_until(ros_node, lambda: any(t > end_of_first for t in frames), 20)
     inside = [t for t in frames if end_of_first - 3.0 < t < end_of_first]
     assert not inside, inside
+    # when a goal ends, the camera's period (0.2 s) starts again: no frame is owed for the skipped time
+    assert min(t for t in frames if t > end_of_first) >= end_of_first + 0.2 - 0.01, frames
 
 
 def test_placing_an_object_restarts_the_camera_schedule(start_node, ros_node, spin_until):
