@@ -121,17 +121,18 @@ class SimWorldNode(Node):
         frames = Schedule(self.camera_rate)
         streams = (frames, Schedule(self.joint_state_rate), Schedule(self.clock_rate))
         wall0, sim0 = time.monotonic(), self.shared.world.time
-        was_fast = False
+        goals_ended = 0
         while self.shared.running and self.context.ok():
             if self.shared.run_sim_calls():  # a placement's settling stepped the physics: pace from here
                 wall0, sim0 = time.monotonic(), self.shared.world.time
+            if self.shared.goals_ended != goals_ended:  # (a kinematic motion's time passed in one sim call)
+                goals_ended = self.shared.goals_ended
+                if self.fast_forward_motions:  # no frame is owed for the skipped time: the period starts now
+                    frames.sent(self.shared.world.time, time.monotonic())
             if self.shared.scene_changed:
                 frames.restart()
                 self.shared.scene_changed = False
             fast = self.fast_forward_motions and self.shared.moving
-            if was_fast and not fast:  # no frame is owed for the skipped time: the camera's period starts now
-                frames.sent(self.shared.world.time, time.monotonic())
-            was_fast = fast
             if self.pause_between_goals and not self.shared.watches:  # no goal is waiting on physics
                 wall0, sim0 = self._idle(streams, wall0, sim0)
                 continue

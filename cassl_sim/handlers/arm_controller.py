@@ -86,7 +86,7 @@ class ArmController:
                                            callback_group=group, result_timeout=RESULT_TIMEOUT) if guarded else None
 
     def _arm_goal(self, _goal) -> GoalResponse:
-        return GoalResponse.REJECT if self.shared.busy_arm else GoalResponse.ACCEPT
+        return GoalResponse.REJECT if "arm" in self.shared.busy else GoalResponse.ACCEPT
 
     def _follow_joint_trajectory(self, handle):
         """control_msgs/FollowJointTrajectory, as a Fetch's arm_controller: INVALID_JOINTS, INVALID_GOAL,
@@ -154,12 +154,9 @@ class ArmController:
         fraction done, desired and actual positions)` publishes feedback every FEEDBACK_PERIOD s of wall time.
         The outcome's final_state is the joint state as the motion ends, read while the arm is still busy: the
         camera, paused in fast-forwarded motions, resumes only after it."""
-        self.shared.busy_arm = True
-        try:
+        with self.shared.goal("arm"):
             outcome = self._follow(handle, trajectory, stop_on_contact, goal_tolerance, report)
             return dataclasses.replace(outcome, final_state=self._joint_state_msg())
-        finally:
-            self.shared.busy_arm = False
 
     def _follow(self, handle, trajectory, stop_on_contact: bool, goal_tolerance: list[float],
                 report) -> ArmOutcome:

@@ -49,24 +49,21 @@ class GripperDriver:
         """robotiq_3f_interfaces/ChangeGraspingMode: set the mode's spread and open the fingers (as the real
         hand re-opens on a mode change); answers when done. No scissor mode here."""
         mode = MODES_OF_ROBOTIQ.get(request.mode.mode)
-        if mode is None or self.shared.busy_gripper:
+        if mode is None or "gripper" in self.shared.busy:
             reason = "the gripper is busy" if mode is not None else (
                 f"grasping mode {request.mode.mode} not supported (0 basic, 1 pinch, 2 wide)")
             self.node.get_logger().error(f"change_grasping_mode: {reason}")
             response.success = False
             return response
-        self.shared.busy_gripper = True
-        try:
+        with self.shared.goal("gripper"):
             self._open(mode)
-        finally:
-            self.shared.busy_gripper = False
         response.success = True
         return response
 
     def _gripper_goal(self, goal) -> GoalResponse:
         """Refuse a GripperCommand this hand cannot do (named in the log, as the real driver does)."""
         error = validate_gripper_command(goal.command.position, goal.command.max_effort)
-        if error or self.shared.busy_gripper:
+        if error or "gripper" in self.shared.busy:
             self.node.get_logger().error(f"gripper_cmd: {error or 'the gripper is busy'}")
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
@@ -76,15 +73,12 @@ class GripperDriver:
         mode, 1 closes with the grip force max_effort gives (cassl_base.hand.force_of) and squeezes."""
         command = handle.request.command
         closing = command.position == CLOSED_POSITION
-        self.shared.busy_gripper = True
-        try:
+        with self.shared.goal("gripper"):
             if closing:
                 self._close(force_of(command.max_effort), handle)
             else:
                 self._open(None, handle)
             result = self._gripper_state(GripperCommand.Result(), command.max_effort if closing else 0.0, closing)
-        finally:
-            self.shared.busy_gripper = False
         handle.succeed()
         return result
 

@@ -38,8 +38,9 @@ class SceneService:
             else:
                 raise ValueError(f"unknown command {request.command} (0 place, 1 clear, 2 reset)")
             self.shared.noise_seed, self.shared.frame_index = request.seed, 0
-            # a placement's first frame follows at once; a reset's would be wasted (a trial places at once)
-            self.shared.scene_changed = request.command == SceneCommand.Request.PLACE
+            # a placement's first frame follows at once; a reset's would be wasted (a trial places at once), and
+            # a PLACE of no object (a query) changes nothing to see
+            self.shared.scene_changed = request.command == SceneCommand.Request.PLACE and bool(request.object_ids)
             response.stamp = time_msg(self.shared.world.time)
             for key, placed in self.shared.world.objects.items():
                 pos, orn = self.shared.world.object_pose(placed)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 from cassl_sim.world import SimWorld
 
@@ -27,15 +28,26 @@ class SharedWorld:
         self.watches: list = []  # (condition, Event) pairs checked after every step (until)
         self.wake = threading.Event()  # a paused simulation thread has work: a sim call or a goal
         self.running = True
-        self.busy_arm = False
-        self.busy_gripper = False
+        self.busy: set[str] = set()  # the parts ("arm", "gripper") running a goal
+        self.goals_ended = 0  # goals ended so far: the simulation thread restarts the camera's period at each
         self.scene_changed = False  # objects were placed: the camera's schedule restarts (simulation thread)
         self.noise_seed, self.frame_index = seed, 0  # frame k after a scene command: noise from (seed, k)
 
     @property
     def moving(self) -> bool:
         """Whether an arm or gripper goal runs."""
-        return self.busy_arm or self.busy_gripper
+        return bool(self.busy)
+
+    @contextmanager
+    def goal(self, part: str) -> Iterator[None]:
+        """While a goal of `part` ("arm" or "gripper") runs: `moving` holds, and its end counts in `goals_ended`
+        (a counter, not a flag: two goals ending at once cannot lose one)."""
+        self.busy.add(part)
+        try:
+            yield
+        finally:
+            self.busy.discard(part)
+            self.goals_ended += 1
 
     def run_sim_calls(self) -> bool:
         """On the simulation thread: run the queued calls (scene changes); returns whether there were any."""

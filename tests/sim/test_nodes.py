@@ -297,7 +297,8 @@ def _place_box(ros_node, spin_until, scene):
 
 
 def test_fast_forwarded_guarded_approach_stops_on_the_box_and_pauses_the_camera(start_node, ros_node, spin_until):
-    start_node("sim_world", CONFIG, parameters={"fast_forward_motions": True, "camera_rate": 5.0})
+    start_node("sim_world", CONFIG, parameters={"fast_forward_motions": True, "kinematic_free_space": True,
+                                                "camera_rate": 5.0})  # the first move is kinematic: one sim call
     frames: list[float] = []
     ros_node.create_subscription(Image, "/head_camera/rgb/image_raw", lambda m: frames.append(_t(m.header.stamp)), 50)
     arm = ActionClient(ros_node, ExecuteTrajectory, "/guarded_move")  # it says where the arm stopped
@@ -329,3 +330,6 @@ def test_placing_an_object_restarts_the_camera_schedule(start_node, ros_node, sp
     _place_box(ros_node, spin_until, scene)
     assert spin_until(ros_node, lambda: len(frames) >= 2, 20)
     assert frames[1] - frames[0] < 5.0, frames  # the next frame of the old schedule was 10 s after the first
+    query = SceneCommand.Request(command=SceneCommand.Request.PLACE)  # no object: it answers with the scene
+    assert spin_until.call(ros_node, scene, query, 20).success
+    assert not spin_until(ros_node, lambda: len(frames) > 2, 3), frames  # a query changes nothing to see
