@@ -4,24 +4,21 @@ chosen functions with everything they call).
 
     python benchmarks/profile_nodes.py --run-dir DIR [--profile quick] [--seconds 40] [--py-spy PATH]
 
-py-spy is not a dependency of the project: install it anywhere (`pip install py-spy`) and give its path. It
-samples Python threads only (a native thread of Fast DDS is not seen; native code called from Python counts
-for the calling frame), at 100 Hz, from the tenth trial on. DIR is created; the collect is stopped after.
+py-spy (see benchmarks/collect_spy.py) samples Python threads only (a native thread of Fast DDS is not seen;
+native code called from Python counts for the calling frame), at 100 Hz, from the tenth trial on. DIR is
+created; the collect is stopped after.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import re
-import signal
-import subprocess
-import sys
-import time
 from collections import Counter
 from pathlib import Path
 
+from collect_spy import spy_on_collect
+
 NODES = ("sim_world", "perception", "orchestrator", "planner", "recorder", "policy_server")
-STARTED = re.compile(r"started (\w+) \(\w+\), pid (\d+)")
 WATCHED = ("SimWorld.step", "SharedWorld.run_sim_calls", "HeadCamera.render", "HeadCamera.publish",
            "SimWorldNode._publish_joints", "Executor.wait_for_ready_callbacks", "Perception.process",
            "PerceptionNode._pair", "ArmIK.solve", "ArmPlanner.plan", "ThreadedBagWriter._run",
@@ -56,28 +53,10 @@ def main() -> None:
     parser.add_argument("--seconds", type=int, default=40)
     parser.add_argument("--py-spy", default="py-spy", help="the py-spy executable")
     args = parser.parse_args()
-    args.run_dir.mkdir(parents=True, exist_ok=True)
-    log = args.run_dir / "collect.log"
-    collect = subprocess.Popen([sys.executable, "-m", "cassl.cli", "collect", "--profile", args.profile, "--run-dir",
-                                str(args.run_dir / "run")], stdout=log.open("w"), stderr=subprocess.STDOUT,
-                               start_new_session=True)
-    try:
-        while "trials, success" not in log.read_text() or not re.search(r": (\d\d+)/\d+ trials", log.read_text()):
-            if collect.poll() is not None:
-                raise SystemExit(f"the collect ended early: {log}")
-            time.sleep(0.5)
-        pids = {name: int(pid) for name, pid in STARTED.findall(log.read_text())}
-        spies = {name: subprocess.Popen([args.py_spy, "record", "--nonblocking", "-r", "100", "-d", str(args.seconds),
-                                         "-f", "raw", "-o", str(args.run_dir / f"{name}.txt"), "-p", str(pids[name])],
-                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                 for name in NODES if name in pids}
-        for spy in spies.values():
-            spy.wait()
-    finally:
-        collect.send_signal(signal.SIGINT)
-        collect.wait(60)
+    spied, _, _ = spy_on_collect(args.run_dir, args.profile, 1, args.seconds, args.py_spy,
+                                 lambda started: [name for name in NODES if name in started])
     print(json.dumps({"profile": args.profile, "seconds": args.seconds, "rate_hz": 100,
-                      "nodes": {name: summary(args.run_dir / f"{name}.txt", 100) for name in spies}}, indent=1))
+                      "nodes": {name: summary(args.run_dir / f"{name}.txt", 100) for name in spied}}, indent=1))
 
 
 if __name__ == "__main__":

@@ -9,23 +9,18 @@ mean wall time of a trial over the window.
 
     python benchmarks/trial_timeline.py --run-dir DIR [--profile quick] [--robots 1] [--seconds 40] [--py-spy PATH]
 
-py-spy is not a dependency of the project: install it anywhere (`pip install py-spy`) and give its path.
-Sampling starts at the tenth trial; DIR is created; the collect is stopped after.
+py-spy: see benchmarks/collect_spy.py. Sampling starts at the tenth trial; DIR is created; the collect is stopped after.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import re
-import signal
-import subprocess
-import sys
-import time
 from collections import Counter
 from pathlib import Path
 
-STARTED = re.compile(r"started (\w+) \(\w+\), pid (\d+)")
-DONE = re.compile(r": (\d+)/\d+ trials")
+from collect_spy import spy_on_collect
+
 FRAME = re.compile(r"^(?P<func>[\w.<>]+) \((?P<path>[^:]+):(?P<line>\d+)\)$")
 TRIAL_FILE = "cassl/orchestrator/trial.py"
 SIM_STEPS = (("SharedWorld.run_sim_calls", "scene command (placement and its settling)"),
@@ -81,6 +76,10 @@ def sim_thread(raw: Path) -> tuple[Counter, int]:
     return by_what, total
 
 
+def orchestrator_and_first_sim(started: list[str]) -> list[str]:
+    return ["orchestrator", next(name for name in started if name.startswith("sim_world"))]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run-dir", type=Path, required=True)
@@ -89,34 +88,11 @@ def main() -> None:
     parser.add_argument("--seconds", type=int, default=40)
     parser.add_argument("--py-spy", default="py-spy", help="the py-spy executable")
     args = parser.parse_args()
-    args.run_dir.mkdir(parents=True, exist_ok=True)
-    log = args.run_dir / "collect.log"
-    collect = subprocess.Popen([sys.executable, "-m", "cassl.cli", "collect", "--profile", args.profile, "--robots",
-                                str(args.robots), "--run-dir", str(args.run_dir / "run")], stdout=log.open("w"),
-                               stderr=subprocess.STDOUT, start_new_session=True)
-    done = lambda: max((int(n) for n in DONE.findall(log.read_text())), default=0)  # noqa: E731
-    try:
-        while done() < 10:
-            if collect.poll() is not None:
-                raise SystemExit(f"the collect ended early: {log}")
-            time.sleep(0.5)
-        pids = {name: int(pid) for name, pid in STARTED.findall(log.read_text())}
-        sims = [name for name in pids if name.startswith("sim_world")]
-        watched = ["orchestrator", sims[0]]
-        first, t0 = done(), time.monotonic()
-        spy = [args.py_spy, "record", "--idle", "--threads", "--full-filenames", "--nonblocking", "-r", "100", "-d",
-               str(args.seconds), "-f", "raw"]
-        spies = [subprocess.Popen([*spy, "-o", str(args.run_dir / f"{name}.txt"), "-p", str(pids[name])],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for name in watched]
-        for spy in spies:
-            spy.wait()
-        trials, wall = done() - first, time.monotonic() - t0
-    finally:
-        collect.send_signal(signal.SIGINT)
-        collect.wait(60)
+    spied, trials, wall = spy_on_collect(args.run_dir, args.profile, args.robots, args.seconds, args.py_spy,
+                                         orchestrator_and_first_sim, ("--idle", "--threads", "--full-filenames"))
     source = (Path(__file__).resolve().parents[1] / "src" / TRIAL_FILE).read_text().splitlines()
     by_step, by_wait, total = trial_steps(args.run_dir / "orchestrator.txt", source)
-    sim, sim_total = sim_thread(args.run_dir / f"{sims[0]}.txt")
+    sim, sim_total = sim_thread(args.run_dir / f"{spied[1]}.txt")
     per_trial = wall / trials * args.robots  # one trial thread's wall time a trial
     share = lambda n, of: round(n / of, 3)  # noqa: E731
     steps = {step: {"share": share(n, total), "s_per_trial": round(per_trial * n / total, 4),

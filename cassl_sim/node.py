@@ -125,17 +125,17 @@ class SimWorldNode(Node):
         while self.shared.running and self.context.ok():
             if self.shared.run_sim_calls():  # a placement's settling stepped the physics: pace from here
                 wall0, sim0 = time.monotonic(), self.shared.world.time
-            if self.shared.goals_ended != goals_ended:  # (a kinematic motion's time passed in one sim call)
+            if self.shared.goals_ended != goals_ended:  # a goal ended (a kinematic one inside a single sim call)
                 goals_ended = self.shared.goals_ended
                 if self.fast_forward_motions:  # no frame is owed for the skipped time: the period starts now
                     frames.sent(self.shared.world.time, time.monotonic())
             if self.shared.scene_changed:
                 frames.restart()
                 self.shared.scene_changed = False
-            fast = self.fast_forward_motions and self.shared.moving
             if self.pause_between_goals and not self.shared.watches:  # no goal is waiting on physics
                 wall0, sim0 = self._idle(streams, wall0, sim0)
                 continue
+            fast = self.fast_forward_motions and self.shared.moving
             now, wall = self.shared.world.time, time.monotonic()
             due = [stream.due(now, wall, fast) for stream in streams]
             due[0] = due[0] and not fast  # no frames while fast-forwarding: rendering costs more than the motion
