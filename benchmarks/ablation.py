@@ -85,8 +85,23 @@ VARIANTS = {
     "paper_batch_modal_centre": Variant("paper_batch's most frequent greedy control vector, held constant, at the "
                                         "box's centre", None, "paper_batch", centre=True,
                                         also=("paper_batch_centre",)),
+    "joint": Variant("the joint head (one success logit per patch and control vector, its best vector by search) on "
+                     "paper_batch's data, scoring the box's centre", {"batch_trials": 1960, "head": "joint",
+                                                                      "centre_patch": True},
+                     "paper_batch_centre", also=("paper_batch_modal_centre",)),
+    "joint_modal_centre": Variant("joint's most frequent greedy control vector, held constant, at the box's centre: "
+                                  "the joint learner's own centre constant", None, "joint", centre=True),
+    **{f"batch{n}{suffix}": v for n in (560, 1960, 5040, 10080) for suffix, v in (
+        ("", Variant(f"M0 (paper_batch's learner, scoring the box's centre) on the first {n} quasi-random trials",
+                     {"batch_trials": n, "centre_patch": True}, "paper_batch_centre")),
+        ("_modal_centre", Variant(f"batch{n}'s most frequent greedy control vector, held constant, at the box's "
+                                  f"centre: its centre constant", None, f"batch{n}", centre=True)),
+        ("_joint", Variant(f"the joint head on the first {n} quasi-random trials, scoring the box's centre",
+                           {"batch_trials": n, "head": "joint", "centre_patch": True}, f"batch{n}",
+                           also=(f"batch{n}_modal_centre",))),
+    )},
 }
-NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch")
+NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch", "head")
 
 
 def variant_config(base: TrainConfig, changes: dict, seed: int) -> TrainConfig:

@@ -21,7 +21,9 @@ from torch import nn
 from torch.nn import functional as F
 
 from .controls import BINS
+from .joint import JointHead, best_vectors, slices
 
+HEADS = ("marginal", "joint")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
@@ -39,6 +41,7 @@ class NetworkConfig:
     frozen: bool = False
     patch_px: int = 0  # patches of this side in image pixels, keeping the object's apparent size; 0: the box's side
     centre_patch: bool = False  # inference scores one patch, at the box's centre, instead of sampled ones
+    head: str = "marginal"  # marginal: the paper's per-control heads; joint: one logit per control vector (joint.py)
 
     def __post_init__(self) -> None:
         if self.trunk not in TRUNKS:
@@ -50,15 +53,20 @@ class NetworkConfig:
             raise ValueError(f"patch_px must be 0 (the box's side) or a side in pixels, got {self.patch_px}")
         if self.input_size < 32:
             raise ValueError(f"input_size must be at least 32 px, got {self.input_size}")
+        if self.head not in HEADS:
+            raise ValueError(f"unknown head {self.head!r}; heads are {', '.join(HEADS)}")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `blind`, `frozen`, `patch_px` and `centre_patch` only when set, so the dicts of
-        other networks (and the digests of checkpoints and runs made before the fields existed) stay as they were."""
+        """The fields as JSON values; `blind`, `frozen`, `patch_px`, `centre_patch` and `head` only when not their
+        defaults, so the dicts of other networks (and the digests of checkpoints and runs made before the fields
+        existed) stay as they were."""
         d = asdict(self)
         d["bins"] = list(self.bins)
         for name in ("blind", "frozen", "patch_px", "centre_patch"):
             if not d[name]:
                 del d[name]
+        if self.head == "marginal":
+            del d["head"]
         return d
 
     @classmethod
@@ -138,18 +146,22 @@ TRUNKS: dict[str, Trunk] = {  # name -> trunk; a new trunk is one entry
 
 
 class PolicyNet(nn.Module):
-    """Trunk + fc6 shared; per control fc7 (ReLU, dropout) and fc8 (one logit per bin)."""
+    """Trunk + fc6 shared; per control fc7 (ReLU, dropout) and fc8 (one logit per bin), or with the joint head
+    (cassl_learner.joint) one logit per control vector, answered as each control's bins through the best vector."""
 
     def __init__(self, config: NetworkConfig, pretrained: bool = True) -> None:
         super().__init__()
         self.config = config
         self.trunk, width = TRUNKS[config.trunk].build(pretrained)
         self.fc6_dropout = nn.Dropout(config.dropout)
-        self.heads = nn.ModuleList(
-            nn.Sequential(nn.Linear(width, config.fc7), nn.ReLU(inplace=True), nn.Dropout(config.dropout),
-                          nn.Linear(config.fc7, n))
-            for n in config.bins
-        )
+        if config.head == "joint":
+            self.joint = JointHead(width, config.fc7, config.dropout)
+        else:
+            self.heads = nn.ModuleList(
+                nn.Sequential(nn.Linear(width, config.fc7), nn.ReLU(inplace=True), nn.Dropout(config.dropout),
+                              nn.Linear(config.fc7, n))
+                for n in config.bins
+            )
         if config.frozen:
             self.trunk[0].requires_grad_(False)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1) * 255.0, persistent=False)
@@ -162,13 +174,26 @@ class PolicyNet(nn.Module):
             self.trunk[0].eval()
         return self
 
-    def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        """uint8 (N, H, W, 3) -> one logit tensor (N, bins_i) per control."""
+    def features(self, images: torch.Tensor) -> torch.Tensor:
+        """uint8 (N, H, W, 3) -> fc6's features (after its dropout)."""
         x = (images.permute(0, 3, 1, 2).float() - self.mean) / self.std
         if self.config.blind:
             x = torch.zeros_like(x)
-        features = self.fc6_dropout(self.trunk(x))
+        return self.fc6_dropout(self.trunk(x))
+
+    def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """uint8 (N, H, W, 3) -> one logit tensor (N, bins_i) per control."""
+        features = self.features(images)
+        if self.config.head == "joint":
+            return joint_answer(lambda bins: self.joint(features, bins), len(images))
         return tuple(head(features) for head in self.heads)
+
+    def applied_logits(self, images: torch.Tensor, bins: torch.Tensor) -> torch.Tensor:
+        """The logits of the applied bins (N, 6): each control's applied bin, or the joint head's one logit of the
+        applied vector in every column."""
+        if self.config.head == "joint":
+            return self.joint(self.features(images), bins.unsqueeze(1)).expand(-1, len(self.config.bins))
+        return torch.cat([z.gather(1, bins[:, i : i + 1]) for i, z in enumerate(self(images))], dim=1)
 
 
 class Ensemble(nn.Module):
@@ -185,9 +210,22 @@ class Ensemble(nn.Module):
         return self.members[0].config
 
     def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        if self.config.head == "joint":  # one search over the members' mean success
+            features = [member.features(images) for member in self.members]
+
+            def score(bins: torch.Tensor) -> torch.Tensor:
+                p = torch.stack([torch.sigmoid(m.joint(f, bins)) for m, f in zip(self.members, features)]).mean(0)
+                return torch.logit(p, eps=1e-7)
+            return joint_answer(score, len(images))
         outputs = [member(images) for member in self.members]
         return tuple(torch.logit(torch.stack([torch.sigmoid(o[i]) for o in outputs]).mean(0), eps=1e-7)
                      for i in range(len(outputs[0])))
+
+
+def joint_answer(score, n: int) -> tuple[torch.Tensor, ...]:
+    """A joint head's answer: each control's logits through the best vector score() finds for each of n patches."""
+    vectors, _ = best_vectors(score, n)
+    return slices(score, vectors)
 
 
 def grasp_loss(logits: Sequence[torch.Tensor], bins: torch.Tensor, success: torch.Tensor,

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import torch
+from torch.nn import functional as F
 
 from .augment import rotate_theta
 from .datasets import DatasetError, TrialDataset
@@ -41,6 +42,8 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.members < 1:
             raise ValueError(f"members must be at least 1, got {self.members}")
+        if self.rotate_theta and self.network.head == "joint":
+            raise ValueError("rotate_theta turns the marginal heads' theta labels; the joint head has none")
 
     def to_dict(self) -> dict:
         """The fields as JSON values; `rotate_theta`, `members` and `keep_best` only when set, so the digests of
@@ -88,6 +91,14 @@ def _augmented_batch(data: TrialDataset, index: np.ndarray, device: str,
             torch.from_numpy(data.success[index]).to(device), torch.from_numpy(mask).to(device))
 
 
+def model_loss(model: PolicyNet, images: torch.Tensor, bins: torch.Tensor, success: torch.Tensor,
+               mask: torch.Tensor | None = None) -> torch.Tensor:
+    """The training loss: Eqn. 3 over the marginal heads, or the joint head's cross-entropy of the applied vector."""
+    if model.config.head == "joint":
+        return F.binary_cross_entropy_with_logits(model.applied_logits(images, bins)[:, 0], success)
+    return grasp_loss(model(images), bins, success, mask)
+
+
 def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device: str = "cpu") -> dict:
     """Mean loss and accuracy of the applied bins' predictions (p > 0.5 vs the outcome), over all six controls."""
     model.eval()
@@ -95,11 +106,8 @@ def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device
     with torch.inference_mode():
         for start in range(0, n, batch_size):
             images, bins, success = _batch(data, np.arange(start, min(start + batch_size, n)), device)
-            logits = model(images)
-            loss += float(grasp_loss(logits, bins, success)) * len(images)
-            for i, z in enumerate(logits):
-                applied = z.gather(1, bins[:, i : i + 1]).squeeze(1)
-                correct += int(((applied > 0).float() == success).sum())
+            loss += float(model_loss(model, images, bins, success)) * len(images)
+            correct += int(((model.applied_logits(images, bins) > 0).float() == success.unsqueeze(1)).sum())
     return {"loss": loss / n, "accuracy": correct / (n * len(data.bins[0]))}
 
 
@@ -150,7 +158,7 @@ def train_stage(
                 images, bins, success, mask = _augmented_batch(train, index, config.device, turns)
             else:
                 (images, bins, success), mask = _batch(train, index, config.device), None
-            loss = grasp_loss(model(images), bins, success, mask)
+            loss = model_loss(model, images, bins, success, mask)
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
