@@ -176,6 +176,20 @@ def test_a_run_folder_gives_the_runs_settings(batch, tmp_path, capsys):
     assert report["curriculum"]["order"] == list(rank(surrogate).order)
 
 
+def test_a_moved_run_folder_keeps_the_session_of_its_identity(batch, tmp_path, capsys):
+    """Resumed after a move, the launcher's params name the new folder; run.json still names the session."""
+    run = run_folder(tmp_path, batch, seed=1, source="trials")
+    (run / "run.json").write_text(json.dumps({"session": "s1", "profile": "tiny", "task": "experiment",
+                                              "plan": "0" * 16, "trials": 112}))
+    moved = run.rename(tmp_path / "moved")
+    params = moved / "params" / "orchestrator.yaml"
+    params.write_text(params.read_text().replace(str(run), str(moved)))
+    assert main(["analyze", str(moved / "bags" / "a"), str(moved / "bags" / "b"), str(moved / "bags" / "other"),
+                 "--out", str(tmp_path / "out.json")]) == 0
+    assert f"settings of run {moved} (profile tiny): seed 1, design-n {N}, source trials, session s1" in \
+        capsys.readouterr().out
+
+
 def test_options_override_the_runs_settings(batch, tmp_path, capsys):
     _, design, outcomes = batch
     run = run_folder(tmp_path, batch, seed=1, source="surrogate")

@@ -150,6 +150,7 @@ def test_report_of_a_full_run(copy_of, capsys):
     assert report["timing"]["wall_clock_minutes"] == pytest.approx(0.001 * (report["trials"] - 1) / 60)
 
     md = (out / "report.md").read_text()
+    assert md.startswith(f"# CASSL run report: {SESSION}\n") and report["run_dir"] == SESSION  # never a path
     assert "| phase | trials | success | missed | slipped | collision | unreachable | plan_failed |" in md
     assert "| sensitivity | 28 | 7 | 7 | 0 | 7 | 7 | 0 |" in md
     assert "| 0 | quasi-random batch | 28 | 7 | 25.0% |" in md and "| 3 | force | 10 | 5 | 50.0% |" in md
@@ -183,6 +184,14 @@ def test_partial_run_reports_what_it_has(copy_of, capsys):
     assert "*evaluation.json missing: the models have not been evaluated yet.*" in md
     assert "evaluation.png" not in md and not (out / "evaluation.png").exists()
     check_png(out / "learning_curve.png")
+
+
+def test_a_report_written_elsewhere_names_the_run_folder_relative_to_itself(copy_of, tmp_path):
+    run = copy_of()
+    out = tmp_path / "docs" / "results" / "run"
+    assert main(["report", str(run), "--out", str(out)]) == 0
+    assert (out / "report.md").read_text().startswith(f"# CASSL run report: ../../../{SESSION}\n")
+    assert json.loads((out / "report.json").read_text())["run_dir"] == f"../../../{SESSION}"
 
 
 def test_run_with_bags_only(copy_of):

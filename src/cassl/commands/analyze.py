@@ -78,12 +78,14 @@ def run_settings(bags: list[Path], session: str | None = None) -> RunSettings | 
     seed's: the replicate's batch, analysed with its seed as the study did."""
     from cassl.experiment.profile import load_profile
     from cassl.experiment.study import BATCH, replicate_profile, session_name
+    from cassl.orchestrator.identity import read_identity
 
     folders = {bag.resolve().parent.parent if bag.resolve().parent.name == "bags" else None for bag in bags}
     folder = folders.pop() if len(folders) == 1 else None
     if folder is None or not (folder / RUN_PARAMS).is_file():
         return None
     params = folder / RUN_PARAMS
+    identity = read_identity(folder)
     try:
         values = next(iter(yaml.safe_load(params.read_text()).values()))["ros__parameters"]
         profile = load_profile(str(values["profile"]))
@@ -91,7 +93,8 @@ def run_settings(bags: list[Path], session: str | None = None) -> RunSettings | 
             chosen = re.fullmatch(rf"seed_(\d+)/{BATCH}", session or "")
             seed = int(chosen.group(1)) if chosen else int(values.get("study_seeds", [0])[0])
             return RunSettings(folder, session_name(seed, BATCH), replicate_profile(profile, seed))
-        session = Path(values.get("run_dir", folder)).name  # the orchestrator's session is its run folder's name
+        # the session: RUN/run.json's; a folder of before it, its name when it ran
+        session = identity.session if identity is not None else Path(values.get("run_dir", folder)).name
         return RunSettings(folder, session, profile)
     except (yaml.YAMLError, AttributeError, KeyError, StopIteration, TypeError):
         raise ConfigError(f"{params}: not the orchestrator's parameters with its profile") from None

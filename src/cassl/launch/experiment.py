@@ -1,6 +1,7 @@
 """The experiment graph launched for a profile into a run folder, as `cassl run`, `collect`, `evaluate` and
 `study` do: the options they share, the graph file with the profile's and the run's settings on its nodes
-(robots, viewer, this host's part of a split graph), a new bag per launch, the graph launched again after a
+(robots, viewer, this host's part of a split graph), the run folder's identity checked before anything is
+launched (RUN_DIR/run.json, cassl.orchestrator.identity), a new bag per launch, the graph launched again after a
 required node was killed (at most RESPAWN_LIMIT times in RESPAWN_WINDOW), and the report when it ends."""
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from cassl.launch.graph import LOG_LEVELS, NodeSpec, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
 from cassl.launch.robots import robot_count, robot_namespaces, with_robots
 from cassl.launch.split import add_split_arguments, this_host
+from cassl.orchestrator.tasks import Task
 from cassl.recorder.node import unique_bag_path
 from cassl.report.writer import write_report
 from cassl.ros_env import claim_domain_id, ros_environment
@@ -61,10 +63,24 @@ def graph_path(name_or_path: str) -> Path:
     return path
 
 
+def check_run_folder(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> Task:
+    """The orchestrator's task over `run_dir`, its identity claimed (written when new): ConfigError, before
+    anything is launched, when the folder holds another run. Says when the folder's plan grew."""
+    task = Task(orchestrator["task"], profile, run_dir.resolve(), run_dir.resolve() / "bags",
+                checkpoint=Path(orchestrator["checkpoint"]) if "checkpoint" in orchestrator else None,
+                study_methods=tuple(orchestrator.get("study_methods", ())),
+                study_seeds=tuple(orchestrator.get("study_seeds", ())))
+    identity = task.claim()
+    if task.grown_from is not None:
+        print(f"[{args.command}] run folder {run_dir}: the plan of {task.grown_from.describe()} grows into "
+              f"{identity.describe()}", flush=True)
+    return task
+
+
 def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
     """Launch the experiment graph for `profile` into `run_dir`, with the orchestrator's task (and more)."""
     run_dir = run_dir.resolve()
-    run_dir.mkdir(parents=True, exist_ok=True)
+    session = check_run_folder(args, profile, run_dir, orchestrator).session
     lock = None
     domain = args.domain_id
     if domain is None and args.address is not None:
@@ -74,7 +90,7 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     crashes: list[float] = []
     try:
         while True:
-            code = _launch(args, profile, run_dir, orchestrator, domain)
+            code = _launch(args, profile, run_dir, orchestrator, domain, session)
             crashes = recent_crashes(crashes)
             if code != CRASHED or len(crashes) > RELAUNCH_LIMIT:
                 break
@@ -91,7 +107,8 @@ def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     return code
 
 
-def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict, domain: int) -> int:
+def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict, domain: int,
+            session: str) -> int:
     """One launch of the graph, recording into a new bag; the launcher's exit code."""
     profile_arg = str(Path(args.profile).resolve()) if Path(args.profile).suffix else args.profile
     bag = unique_bag_path(run_dir / "bags", "run").name
@@ -113,8 +130,8 @@ def _launch(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestra
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, **settings.get(n.node, {})})
                   for n in graph.nodes)
     graph = dataclasses.replace(graph, nodes=nodes)
-    print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, "
-          f"bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}"
+    print(f"[{args.command}] profile {profile.name}, task {orchestrator['task']}, run folder {run_dir}, session "
+          f"{session}, bag bags/{bag}, {args.robots} robot{'s' if args.robots > 1 else ''}, ROS_DOMAIN_ID {domain}"
           + (f", nodes {', '.join(n.name for n in graph.nodes)} on {args.address} (peers {', '.join(args.peers)}"
              f"{', TLS' if args.tls else ''})" if args.address else ""), flush=True)
     env = ros_environment(domain, None, run_dir / "logs", link=link)

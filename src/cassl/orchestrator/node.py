@@ -1,6 +1,7 @@
 """`orchestrator`: runs (or resumes) Algorithm 1 through the graph, then finishes, which stops the graph.
 
-Parameters (config/orchestrator.yaml): run_dir (the run folder; its name is the session), profile (name or
+Parameters (config/orchestrator.yaml): run_dir (the run folder; the session is its identity's, RUN_DIR/run.json,
+written by the command before the launch or here when absent: identity.py), profile (name or
 path), task (experiment: the whole of Algorithm 1; collect: only its quasi-random batch; evaluate: the
 profile's evaluation sets with one checkpoint; study: cassl.experiment.study over study_methods and
 study_seeds, sessions seed_S/UNIT), checkpoint (for evaluate), bag_dir (under run_dir),
@@ -56,6 +57,7 @@ class OrchestratorNode(Node):
                              Path(str(p("checkpoint", "").value)).resolve(),
                              tuple(str(m) for m in p("study_methods", ["cassl"]).value),
                              tuple(int(s) for s in p("study_seeds", [0]).value))
+            self.task.claim()
         except ConfigError as exc:
             raise ConfigError(f"orchestrator: {exc}") from None
         defaults = Timeouts()
@@ -80,7 +82,7 @@ class OrchestratorNode(Node):
 
         respawns = RespawnLog(self.run_dir / RESPAWNS)
         try:
-            self.robots = [GraphExecutor(self, self.profile, self.run_dir.name, timeouts, publish, ns,
+            self.robots = [GraphExecutor(self, self.profile, self.task.session, timeouts, publish, ns,
                                          respawns, self.startup_timeout, judge) for ns in robots]
         except ValueError as exc:  # e.g. an unknown judge
             raise ConfigError(f"orchestrator: {exc}") from None

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
 from collections import Counter
 from functools import lru_cache
+from pathlib import Path
 
 from cassl.bag.typestore import cassl_typestore
 from cassl.report.image_dependence import Choice, image_dependence
@@ -28,11 +30,11 @@ def outcome_name(outcome: int) -> str:
     return constant_names("OUTCOME_").get(outcome, f"outcome {outcome}")
 
 
-def build_summary(run: RunFolder) -> dict:
-    """Every number of the report, JSON-ready (non-finite values as None)."""
+def build_summary(run: RunFolder, out: Path | None = None) -> dict:
+    """Every number of the report, JSON-ready (non-finite values as None); `out` is where it is written."""
     trials = run.trials
     return {
-        "run_dir": str(run.path),
+        "run_dir": folder_name(run.path, out),
         "profile": run.profile,
         "sessions": sorted({t.session for t in trials}),
         "bags": [b.name for b in run.bags],
@@ -48,6 +50,15 @@ def build_summary(run: RunFolder) -> dict:
         "missing": run.missing,
         "warnings": run.warnings,
     }
+
+
+def folder_name(run_dir: Path, out: Path | None) -> str:
+    """The run folder as a report written into `out` names it, never by an absolute path (the folder may move):
+    its name when the report lies inside it (RUN/report, or `out` not given), else the path from `out` to it."""
+    run_dir = run_dir.resolve()
+    if out is None or out.resolve().is_relative_to(run_dir):
+        return run_dir.name
+    return os.path.relpath(run_dir, out.resolve())
 
 
 def outcome_counts(trials: list[Trial]) -> dict[str, int]:

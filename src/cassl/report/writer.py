@@ -69,8 +69,8 @@ def write_report(run_dir: Path, out: Path | None = None) -> None:
         print(f"warning: {warning}", file=sys.stderr)
     for name in folder.missing:
         print(f"warning: {run_dir / f'{name}.json'} missing: {RESULTS[name]}", file=sys.stderr)
-    summary = build_summary(folder)
     out = out or run_dir / "report"
+    summary = build_summary(folder, out)
     try:
         out.mkdir(parents=True, exist_ok=True)
         figures = write_figures(summary, folder.trials, out)
