@@ -1,7 +1,7 @@
-# The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU in about 20 minutes
-# (928 trials through the graph at 60-70 a minute, plus seven short trainings). The curriculum ranks the
-# indices of a logistic surrogate fitted to the batch (indices.json holds both): from 32 base samples of
-# binary outcomes, Saltelli's estimates have 95% intervals wider than the indices (S1 < 0, ST > 1).
+# The quick simulated CASSL experiment: the whole of Algorithm 1 on a 2-core CPU (928 trials through the graph,
+# plus seven short trainings). The curriculum ranks the indices of a logistic surrogate fitted to the batch
+# (indices.json holds both): from 32 base samples of binary outcomes, Saltelli's estimates have 95% intervals
+# wider than the indices (S1 < 0, ST > 1).
 name: quick
 seed: 0
 sensitivity: {sobol_n: 32, source: surrogate}  # 448 quasi-random trials (Saltelli, 14 per base sample)
@@ -13,7 +13,7 @@ evaluation:                                    # M0 and M6, on seen (A) and nove
   A: {split: A, trials_per_object: 3, placement: random}
   B: {split: B, trials_per_object: 3, placement: random}
 trial: {timeout_s: 30, retries: 2}
-study:                                         # `cassl study --profile quick`: one replicate in about 45 minutes
+study:                                         # `cassl study --profile quick`: one replicate of the seven methods
   placement_seed: 1
   evaluation:                                  # the paired lists: 340 placements a model, 280 on novel objects
     A: {split: A, trials_per_object: 6, placement: random}     # 10 seen objects

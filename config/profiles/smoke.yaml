@@ -1,5 +1,5 @@
-# The graph's smoke test (tests/orchestrator): every step of Algorithm 1 through the node graph in 88 trials,
-# 5-8 minutes on the 2-core machine (tiny, 112 trials, is what the ROS-free tests use).
+# The graph's smoke test (tests/orchestrator): every step of Algorithm 1 through the node graph in 88 trials
+# (tiny, 112 trials, is what the ROS-free tests use).
 # sobol_n 4: SALib needs 2 base samples whose 14 trials all labelled; one plan failure drops its sample.
 name: smoke
 seed: 0

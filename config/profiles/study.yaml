@@ -1,6 +1,6 @@
-# The study's profile (`cassl study`): one replicate of all seven methods, evaluation included, in about
-# 80-90 minutes on the 2-core machine with --robots 2 (8,760 trials and 34 trainings). The paired lists give
-# each model 400 trials on novel objects (Wilson 95% interval at most +-4.9 points) and 80 on seen ones.
+# The study's profile (`cassl study`): one replicate of all seven methods, evaluation included (8,760 trials and
+# 34 trainings). The paired lists give each model 400 trials on novel objects (Wilson 95% interval at most
+# +-4.9 points) and 80 on seen ones.
 name: study
 seed: 0
 sensitivity: {sobol_n: 40, source: surrogate}  # 560 quasi-random trials

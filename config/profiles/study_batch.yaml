@@ -3,8 +3,8 @@
 # the pairwise surrogate ranking on a dense design of 8,192 base samples, M0 with two training seeds and
 # both blind baselines. Everything else as the `study` profile (whose committed results stay as they are).
 # A replicate is 27,980 trials (the batch and its M0 evaluation 2,440; each curriculum method 3,500, random
-# exploration and staged 3,300; the second training seed and the blind baselines 1,440): about 8 hours at the
-# `study` profile's pace with two robots. `cassl study --profile study_batch --seeds 0,1,2 --robots 2`.
+# exploration and staged 3,300; the second training seed and the blind baselines 1,440).
+# `cassl study --profile study_batch --seeds 0,1,2 --robots 2`.
 name: study_batch
 seed: 0
 sensitivity: {sobol_n: 140, source: surrogate, surrogate: pairwise, surrogate_n: 8192}  # 1960 quasi-random trials

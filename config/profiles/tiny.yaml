@@ -1,4 +1,5 @@
-# A smoke-test scale for the integration tests: every step of Algorithm 1 in about 2 minutes.
+# A smoke-test scale for the integration tests and a first look (`scripts/cassl run --profile tiny`): every
+# step of Algorithm 1 at the smallest scale that runs.
 name: tiny
 seed: 0
 sensitivity: {sobol_n: 4, source: trials}      # 56 quasi-random trials
