@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from importlib.metadata import version
 
 from cassl_base.errors import ConfigError
@@ -31,6 +33,60 @@ COMMANDS = {
 }
 
 
+def integer(low: int, high: int | None = None, what: str = "") -> Callable[[str], int]:
+    """An argparse type: an integer in low..high (high None: no bound), said as `what` in the error if given."""
+    allowed = what or (f"an integer {low}..{high}" if high is not None else f"an integer of at least {low}")
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"takes {allowed}, not '{text}'")
+        return value
+
+    return parse
+
+
+def positive(text: str) -> float:
+    """An argparse type: a finite number above 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"takes a number above 0, not '{text}'")
+    return value
+
+
+# ROS_DOMAIN_ID: 0..232 (Fast DDS's ports for domain 233 and above are past 65535); the type of every command's
+# --domain-id (launch, run, collect, study, evaluate, demo, watch).
+DOMAIN_IDS = range(0, 233)
+domain_id = integer(DOMAIN_IDS[0], DOMAIN_IDS[-1], what=f"a ROS domain id {DOMAIN_IDS[0]}..{DOMAIN_IDS[-1]}")
+
+
+def env_domain_id() -> int:
+    """$ROS_DOMAIN_ID, else 0; ConfigError when it is not a domain id."""
+    text = os.environ.get("ROS_DOMAIN_ID", "0")
+    try:
+        return domain_id(text)
+    except argparse.ArgumentTypeError:
+        raise ConfigError(f"$ROS_DOMAIN_ID must be a ROS domain id {DOMAIN_IDS[0]}..{DOMAIN_IDS[-1]}, "
+                          f"not '{text}'") from None
+
+
+class Parser(argparse.ArgumentParser):
+    """A parser whose errors are one line (`cassl COMMAND: error: ...`, exit 2) rather than the usage and the error."""
+
+    def error(self, message: str):
+        raise UsageError(f"{self.prog}: error: {message} (`{self.prog} --help` lists the arguments)")
+
+
+class UsageError(Exception):
+    """Bad arguments, said in one line: main prints it and exits 2."""
+
+
 class DefaultsFormatter(argparse.HelpFormatter):
     """Help that ends each option's text with its default, unless it has none or the text already gives it."""
 
@@ -45,7 +101,7 @@ class DefaultsFormatter(argparse.HelpFormatter):
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser with every command listed and `command`'s arguments: only its module is imported (the
     experiment's pull in torch, SALib and matplotlib: seconds a `cassl launch` or `cassl bag` need not pay)."""
-    parser = argparse.ArgumentParser(prog="cassl", description="CASSL grasp learning on a ROS 2 node graph.")
+    parser = Parser(prog="cassl", description="CASSL grasp learning on a ROS 2 node graph.")
     parser.add_argument("--version", action="version", version=f"cassl {version('cassl')}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, summary) in COMMANDS.items():
@@ -61,7 +117,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((a for a in argv if not a.startswith("-")), None)  # `cassl` takes no option but --help, --version
-    args = build_parser(command).parse_args(argv)
+    try:
+        args = build_parser(command).parse_args(argv)
+    except UsageError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     try:
         return importlib.import_module(COMMANDS[args.command][0]).run(args)
     except ConfigError as exc:

@@ -74,8 +74,8 @@ def test_bad_input(bags, tmp_path, capsys):
         ([str(tmp_path / "nothing")], "no such bag"),
         ([str(bags / "stage0"), "--init", str(tmp_path / "none.pt")], "no such checkpoint"),
         ([str(bags / "stage0"), "--order", "theta,alpha"], "a fixed order must name each of"),
-        ([str(bags / "stage0"), "--epochs", "0"], "--epochs and --members must be at least 1"),
-        ([str(bags / "stage0"), "--members", "0"], "--epochs and --members must be at least 1"),
+        ([str(bags / "stage0"), "--epochs", "0"], "argument --epochs: takes an integer of at least 1, not '0'"),
+        ([str(bags / "stage0"), "--members", "0"], "argument --members: takes an integer of at least 1, not '0'"),
     ]
     for args, message in cases:
         assert main(["train", *args, "--out", str(tmp_path / "m.pt")]) == 2, args

@@ -11,6 +11,7 @@ import argparse
 import re
 from pathlib import Path
 
+from cassl.cli import integer
 from cassl.launch.split import names
 from cassl.launch.tls import make_credentials
 from cassl_base.errors import ConfigError
@@ -19,7 +20,8 @@ from cassl_base.errors import ConfigError
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("folder", type=Path, help="where the CA and the hosts' folders go")
     parser.add_argument("--hosts", type=names, required=True, help="host names, comma-separated")
-    parser.add_argument("--days", type=int, default=365, help="validity of the certificates (default 365)")
+    parser.add_argument("--days", type=integer(1, what="a number of days, at least 1"), default=365,
+                        help="validity of the certificates (default 365)")
 
 
 def run(args: argparse.Namespace) -> int:

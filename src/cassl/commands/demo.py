@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from cassl.cli import domain_id
 from cassl.ros_env import claim_domain_id, ros_environment
 
 GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
@@ -21,7 +22,8 @@ GRAPH = Path(__file__).resolve().parents[3] / "config" / "graphs" / "demo.yaml"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="seconds to record after the last policy call")
     parser.add_argument("--requests", type=int, default=10, help="policy service calls to make")
-    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
+    parser.add_argument("--domain-id", type=domain_id,
+                        help="ROS_DOMAIN_ID, 0..232 (default: a free one on this machine)")
     parser.add_argument("--run-dir", type=Path, help="output folder (default runs/demo-TIME)")
 
 

@@ -11,10 +11,10 @@ A graph split across hosts: each host launches the same file with its part of th
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 
+from cassl.cli import domain_id, env_domain_id
 from cassl.launch.graph import LOG_LEVELS, load_graph, with_log_level
 from cassl.launch.launcher import Launcher, run_single_process
 from cassl.launch.robots import robot_count, with_robots
@@ -25,7 +25,7 @@ from cassl.ros_env import ros_environment
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("graph", type=Path, help="graph YAML file (see config/graphs/)")
     parser.add_argument("--single-process", action="store_true", help="run every node in one executor")
-    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+    parser.add_argument("--domain-id", type=domain_id, help="ROS_DOMAIN_ID for the graph, 0..232")
     parser.add_argument("--discovery-range", choices=["LOCALHOST", "SUBNET", "SYSTEM_DEFAULT", "OFF"],
                         help="ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST); SUBNET for a multi-host graph")
     parser.add_argument("--run-dir", type=Path, help="folder for logs and outputs (default runs/launch-TIME)")
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     run_dir = (args.run_dir or Path("runs") / time.strftime("launch-%Y%m%d-%H%M%S")).resolve()
     domain = args.domain_id if args.domain_id is not None else full.domain_id
     if domain is None:
-        domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+        domain = env_domain_id()
     graph, link = this_host(full, args, domain, run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     env = ros_environment(domain, args.discovery_range, run_dir / "logs", link=link)

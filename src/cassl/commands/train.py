@@ -14,30 +14,55 @@ import argparse
 from pathlib import Path
 
 from cassl.bag.trials import load_trials
+from cassl.cli import integer, positive
 from cassl_base.codes import Phase
 from cassl_base.errors import ConfigError
+from cassl_learner.controls import NAMES
 
 TRUNKS = ("compact", "alexnet", "efficientnet_lite0")
+STAGES = len(NAMES)  # stages 0 (the batch) to 6, one per control
+
+
+def torch_device(text: str) -> str:
+    """A --device argument: a torch device this machine has (cpu; cuda, cuda:N where CUDA is available)."""
+    if text == "cpu":
+        return text
+    import torch
+
+    try:
+        device = torch.device(text)
+    except (RuntimeError, ValueError):
+        raise argparse.ArgumentTypeError(f"takes a torch device (cpu, cuda, cuda:N), not '{text}'") from None
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise argparse.ArgumentTypeError(f"'{text}': CUDA is not available on this machine (use cpu)")
+    if device.type == "cuda" and device.index is not None and device.index >= torch.cuda.device_count():
+        raise argparse.ArgumentTypeError(f"'{text}': this machine has {torch.cuda.device_count()} CUDA device(s), "
+                                         f"cuda:0..cuda:{torch.cuda.device_count() - 1}")
+    if device.type not in ("cpu", "cuda"):
+        raise argparse.ArgumentTypeError(f"takes cpu or a CUDA device (cuda, cuda:N), not '{text}'")
+    return text
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("bags", type=Path, nargs="+", help="rosbag2 bags holding /cassl/trials")
     parser.add_argument("--out", type=Path, required=True, help="checkpoint to write")
     parser.add_argument("--trunk", choices=TRUNKS, help="network trunk of a new model (default compact)")
-    parser.add_argument("--input-size", type=int, help="patch size in px (default: the trunk's)")
-    parser.add_argument("--epochs", type=int, default=15, help="epochs (paper: 15-20)")
-    parser.add_argument("--stage", type=int, help="stage K: train on stages 0..K, K newest (default: highest)")
+    parser.add_argument("--input-size", type=integer(32, what="a patch size in px, at least 32"),
+                        help="patch size in px (default: the trunk's)")
+    parser.add_argument("--epochs", type=integer(1), default=15, help="epochs (paper: 15-20)")
+    parser.add_argument("--stage", type=integer(0, STAGES, what=f"a stage 0..{STAGES} (0: the batch)"),
+                        help=f"stage K, 0..{STAGES}: train on stages 0..K, K newest (default: highest)")
     parser.add_argument("--init", type=Path, help="checkpoint to fine-tune (the previous stage's model)")
     parser.add_argument("--order", help="curriculum order to record, comma-separated control names")
-    parser.add_argument("--lr", type=float, default=1e-4, help="Adam learning rate")
-    parser.add_argument("--batch-size", type=int, default=64, help="minibatch size")
+    parser.add_argument("--lr", type=positive, default=1e-4, help="Adam learning rate")
+    parser.add_argument("--batch-size", type=integer(2), default=64, help="minibatch size")
     parser.add_argument("--seed", type=int, default=0, help="seed of the initial weights, the split and the batches")
     parser.add_argument("--keep-best", action="store_true",
                         help="return the epoch with the lowest validation loss (for --init, its weights count too)")
-    parser.add_argument("--members", type=int, default=1,
+    parser.add_argument("--members", type=integer(1), default=1,
                         help="networks trained with seeds SEED, SEED+1, ... that answer as one (an ensemble: the "
                              "mean of their probabilities); with --init, each fine-tunes its own copy (or member)")
-    parser.add_argument("--device", default="cpu", help="torch device")
+    parser.add_argument("--device", type=torch_device, default="cpu", help="torch device: cpu, cuda or cuda:N")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,8 +72,6 @@ def run(args: argparse.Namespace) -> int:
     from cassl_learner.network import TRUNKS, NetworkConfig
     from cassl_learner.training import TrainConfig, train_stage
 
-    if args.epochs < 1 or args.batch_size < 2 or not args.lr > 0 or args.members < 1:
-        raise ConfigError("--epochs and --members must be at least 1, --batch-size at least 2 and --lr positive")
     model, order = None, ()
     try:
         if args.init:

@@ -11,13 +11,16 @@ import argparse
 import math
 import os
 
+from cassl.cli import domain_id, env_domain_id, integer
 from cassl.report.summary import outcome_name, phase_name
 from cassl_base.codes import TRIALS_TOPIC
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--domain-id", type=int, help="the graph's ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, else 0)")
-    parser.add_argument("--count", type=int, default=0, help="leave after this many trials (0: watch until Ctrl-C)")
+    parser.add_argument("--domain-id", type=domain_id,
+                        help="the graph's ROS_DOMAIN_ID, 0..232 (default: $ROS_DOMAIN_ID, else 0)")
+    parser.add_argument("--count", type=integer(0, what="a number of trials, 0 (no limit) or more"), default=0,
+                        help="leave after this many trials (0: watch until Ctrl-C)")
 
 
 def trial_line(msg) -> str:
@@ -36,14 +39,9 @@ def run(args: argparse.Namespace) -> int:
     from rclpy.executors import ExternalShutdownException
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    from cassl_base.errors import ConfigError
     from cassl_msgs.msg import GraspTrial
 
-    if args.count < 0:
-        raise ConfigError("--count must be 0 (no limit) or more")
-    domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    if not 0 <= domain <= 232:
-        raise ConfigError(f"--domain-id must be in 0..232, got {domain}")
+    domain = args.domain_id if args.domain_id is not None else env_domain_id()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # as the graph's default
     rclpy.init(domain_id=domain)
     node = rclpy.create_node("cassl_watch")

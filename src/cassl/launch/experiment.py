@@ -11,6 +11,7 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from cassl.cli import domain_id
 from cassl.experiment.profile import PROFILE_DIR, Profile
 from cassl.launch.graph import LOG_LEVELS, NodeSpec, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
@@ -36,7 +37,8 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
                         help="graph name (config/graphs/: cassl, the sim; fetch, a real Fetch) or YAML path "
                              "(default cassl)")
     parser.add_argument("--run-dir", type=Path, help=f"run folder, created or resumed (default {default_run_dir})")
-    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: a free one on this machine)")
+    parser.add_argument("--domain-id", type=domain_id,
+                        help="ROS_DOMAIN_ID, 0..232 (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
     parser.add_argument("--log-level", choices=LOG_LEVELS, help="every node's log level (default: info)")
     parser.add_argument("--robots", type=robot_count, default=1,
