@@ -4,5 +4,5 @@
     profile: tiny
     robots:
     - ''
-    run_dir: /tmp/tiny_run
+    run_dir: /work/runs/tiny_sample/tiny_run
     task: experiment
