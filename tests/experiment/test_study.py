@@ -130,7 +130,7 @@ def test_a_killed_study_resumes_without_running_a_trial_twice(profile, tmp_path)
 def test_a_study_evaluates_its_baselines_on_m0s_placements(profile, tmp_path):
     settings = dataclasses.replace(profile.study, training_seeds=3, blind_baselines=True)
     profile = dataclasses.replace(profile, study=settings)
-    assert settings.baselines == ("M0_t1", "M0_t2", "blind", "modal")
+    assert settings.baselines == ("M0_t1", "M0_t2", "blind", "modal", "centre")
     executor = SyntheticExecutor()
     s, _ = study(profile, tmp_path, executor, methods=("random_exploration",))
     s.run()
@@ -144,7 +144,7 @@ def test_a_study_evaluates_its_baselines_on_m0s_placements(profile, tmp_path):
     assert list(baselines) == list(settings.baselines)
     for name, b in baselines.items():  # every baseline on M0's placements, in M0's order
         assert {k: v["index"] for k, v in b["sets"].items()} == {k: v["index"] for k, v in m0.items()}, name
-    assert [baselines[n]["training_seed"] for n in settings.baselines] == [1000, 2000, 0, None]
+    assert [baselines[n]["training_seed"] for n in settings.baselines] == [1000, 2000, 0, None, None]
     folder = tmp_path / "seed_0"
     assert load_checkpoint(folder / "M0_t2" / "checkpoints" / "stage_0.pt").train.seed == 2000
     assert load_checkpoint(folder / "blind" / "checkpoints" / "stage_0.pt").train.network.blind
@@ -152,4 +152,8 @@ def test_a_study_evaluates_its_baselines_on_m0s_placements(profile, tmp_path):
     chosen = np.array([b for v in m0.values() for b in v["bins"]])
     modal = [int(np.bincount(chosen[:, i]).argmax()) for i in range(6)]
     assert all(b == modal for v in baselines["modal"]["sets"].values() for b in v["bins"])
+    # the centre constant is the same vector, scored at the box's centre alone
+    assert all(b == modal for v in baselines["centre"]["sets"].values() for b in v["bins"])
+    network = {u: load_checkpoint(folder / u / "checkpoints" / "stage_0.pt").train.network for u in ("modal", "centre")}
+    assert network["centre"].centre_patch and not network["modal"].centre_patch
     assert all(len(v["yaw"]) == len(v["box"]) == len(v["index"]) for v in m0.values())

@@ -61,6 +61,8 @@ def test_the_report_quotes_numbers_computed_from_the_outcomes(reported):
     assert f"{100 * row['novel']['rate']:.1f}%" in text and "Table III analogue" in text and "Fig. 6" in text
     assert "Ranking stability" in text and "paper's 4 trials a cell" in text
     assert "study tiny: 2 replicate(s)" in printed
+    assert "The centre constant (M0's most frequent greedy control vector held constant" in text  # no baselines ran
+    assert "was not measured in this study" in text
 
 
 def test_the_committed_compact_results_give_the_same_report(study_dir, tmp_path):
@@ -146,9 +148,11 @@ def test_the_report_shows_the_baselines_the_training_seeds_and_image_dependence(
     assert b["training_seeds"]["range"] == pytest.approx(abs(m0.mean() - t1.mean()), abs=1e-4)
     assert b["training_seeds"]["disagreement"] == [pytest.approx((m0 != t1).mean(), abs=1e-4)]
     dependence = summary["replicates"][0]["image_dependence"]
-    assert set(dependence) == {"M0", "M0_t1", "blind", "modal", "random_exploration"}
+    assert set(dependence) == {"M0", "M0_t1", "blind", "modal", "centre", "random_exploration"}
     assert all(u["bins_used"] == 1 and u["modal_fraction"] == 1.0 for u in dependence["modal"]["bin_usage"].values())
-    assert set(summary["aggregate_baselines"]) == {"M0_t1", "blind", "modal"}
+    assert set(summary["aggregate_baselines"]) == {"M0_t1", "blind", "modal", "centre"}
+    assert "centre (the centre constant: M0's most frequent greedy control vector at the box's centre)" in text
+    assert "was not measured" not in text
     for heading in ("## Baselines against M0, all replicates", "### Baselines and training seeds, seed 0",
                     "### Image dependence, seed 0", "M0_t1: M0 retrained with training seed 1000"):
         assert heading in text

@@ -48,7 +48,9 @@ with one line naming the file and the key.
       stability_resamples: 200                      # bootstrap resamples of the batch for the ranking's stability
                                                     # (default 200, >= 1)
       training_seeds: 3                             # M0 trained with 3 training seeds (default 1), all evaluated
-      blind_baselines: true                         # a blind M0 and M0's modal control vector, evaluated (default no)
+      blind_baselines: true                         # a blind M0 and M0's modal control vector, in a random patch
+                                                    # and at the box's centre (the centre constant), evaluated
+                                                    # (default no)
 """
 
 from __future__ import annotations
@@ -104,14 +106,14 @@ class StudySettings:
     staged_epsilon: float
     stability_resamples: int = 200
     training_seeds: int = 1  # M0 trained with this many training seeds: the replicate's own and more
-    blind_baselines: bool = False  # a blind M0 and M0's own most frequent control vector, held constant
+    blind_baselines: bool = False  # a blind M0; M0's most frequent control vector held constant (modal; centre)
 
     @property
     def baselines(self) -> tuple[str, ...]:
         """The replicate's extra models, each evaluated on M0's placements: M0_t1.. (M0's data and settings,
-        training seed = replicate seed + 1000 k), blind, modal."""
+        training seed = replicate seed + 1000 k), blind, modal, centre (the modal vector at the box's centre)."""
         return (*(f"M0_t{k}" for k in range(1, self.training_seeds)),
-                *(("blind", "modal") if self.blind_baselines else ()))
+                *(("blind", "modal", "centre") if self.blind_baselines else ()))
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,8 @@
     for each replicate seed s (a new batch, new training seeds; the same evaluation placements):
         collect the quasi-random batch d0, analyse it (trials and surrogate), train M0, evaluate M0
         the baselines the profile asks for: M0 retrained with other training seeds, a blind M0, M0's modal
-            control vector held constant, each evaluated on M0's placements
+            control vector held constant in a random patch of the box (modal) and at the box's centre (centre: the
+            centre constant, the strongest policy that ignores the image), each evaluated on M0's placements
         for each method: its steps over the same post-batch trials, its models, their evaluation
         write seed_s/results.json (the compact results the report reads)
 
@@ -216,19 +217,21 @@ class Replicate:
         steps = self._steps(unit)
         path = self.folder / unit / "checkpoints" / "stage_0.pt"
         config = self._baseline_config(unit)
-        if config is None:  # modal: M0's most frequent greedy vector
+        if config is None:  # modal, centre: M0's most frequent greedy vector, in a random patch or at the centre
             path.parent.mkdir(parents=True, exist_ok=True)
-            save_constant_policy(path, self.profile.train,
-                                 modal_bins(np.array([b for s in m0["sets"].values() for b in s["bins"]])))
+            train = self.profile.train
+            if unit == "centre":
+                train = dataclasses.replace(train, network=dataclasses.replace(train.network, centre_patch=True))
+            save_constant_policy(path, train, modal_bins(np.array([b for s in m0["sets"].values() for b in s["bins"]])))
         else:
             steps.train(path, 0, batch, config, (), None)
         return {**self._evaluate(steps, path, 0, self.plan.final_evaluation(0)),
                 "training_seed": None if config is None else config.seed}
 
     def _baseline_config(self, unit: str) -> TrainConfig | None:
-        """A trained baseline's settings (M0's, blind or with another training seed); None for the modal one."""
+        """A trained baseline's settings (M0's, blind or with another training seed); None for the constant ones."""
         train = self.profile.train
-        if unit == "modal":
+        if unit in ("modal", "centre"):
             return None
         if unit == "blind":
             return dataclasses.replace(train, network=dataclasses.replace(train.network, blind=True))

@@ -50,7 +50,7 @@ def render_study(s: dict, figures: Sequence[str], montages: Sequence[str]) -> st
         "interval over placements and an exact McNemar p-value. Every number is computed from the replicates' "
         "results.json.",
         aggregate_section(s),
-        *([baselines_aggregate_section(s)] if s.get("aggregate_baselines") else []),
+        baselines_aggregate_section(s) if s.get("aggregate_baselines") else NOT_MEASURED,
     ]
     for r in s["replicates"]:
         parts += replicate_sections(s, r, figures)
@@ -120,7 +120,11 @@ def replicate_sections(s: dict, r: dict, figures: Sequence[str]) -> list[str]:
 
 
 BASELINE_WORDS = {"blind": "blind M0: the same network and data, every input one constant image",
-                  "modal": "M0's most frequent greedy control vector, held constant"}
+                  "modal": "M0's most frequent greedy control vector, held constant",
+                  "centre": "the centre constant: M0's most frequent greedy control vector at the box's centre"}
+NOT_MEASURED = ("The centre constant (M0's most frequent greedy control vector held constant at the detection box's "
+                "centre, the strongest policy here that ignores the image) was not measured in this study: it "
+                "predates that baseline.")
 
 
 def baseline_label(name: str, training_seed: int | None = None) -> str:
@@ -136,7 +140,8 @@ def baselines_aggregate_section(s: dict) -> str:
     return ("## Baselines against M0, all replicates\n\n" + table(
         ["model", f"novel ({novel}) mean", "vs M0, placements resampled", "vs M0, across seeds (t)"], rows) +
             "\n\nA learned model is worth its image only by what it scores above the blind baselines on the same "
-            "placements; M0 retrained with another training seed shows how far training alone moves a model.")
+            "placements; M0 retrained with another training seed shows how far training alone moves a model." +
+            ("" if "centre" in s["aggregate_baselines"] else "\n\n" + NOT_MEASURED))
 
 
 def baselines_section(s: dict, r: dict) -> str:
@@ -149,6 +154,8 @@ def baselines_section(s: dict, r: dict) -> str:
                 f"{', '.join(f'{100 * x:.1f}%' for x in t['rates'])}, range {100 * t['range']:.1f} points, mean "
                 f"{mean(t['mean'])}; each retrained M0 disagrees with M0 on "
                 f"{', '.join(f'{100 * x:.0f}%' for x in t['disagreement'])} of the placements.")
+    if "centre" not in b["models"]:
+        line += "\n\n" + NOT_MEASURED
     return (f"### Baselines and training seeds, seed {r['seed']}\n\n" +
             table(["model", f"novel ({'+'.join(s['novel_sets'])})", "vs M0 (same placements)"], rows) + line)
 
