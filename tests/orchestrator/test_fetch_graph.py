@@ -56,7 +56,7 @@ def test_the_fetch_graph_runs_trials_on_the_real_interfaces_only(tmp_path):
     try:
         done = subprocess.run([sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint), "--profile", "smoke",
                                "--graph", str(_fetch_graph_with_the_sim(tmp_path)), "--run-dir", str(tmp_path / "run"),
-                               "--domain-id", str(domain)],
+                               "--domain-id", str(domain), "--robots", "1"],
                               env=ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs"), capture_output=True,
                               text=True, timeout=600, start_new_session=True, preexec_fn=die_with_parent)
     finally:

@@ -46,7 +46,7 @@ TRAINING_STARTED = re.compile(r"training M(\d) on \d+ trials: started")
 
 def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "cassl.cli", "run", "--profile", "smoke", "--run-dir", str(run_dir),
-                             "--domain-id", str(domain)], env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                             "--domain-id", str(domain), "--robots", "1"], env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
                             start_new_session=True, preexec_fn=die_with_parent)
 
 
@@ -180,7 +180,8 @@ def test_evaluate_runs_a_checkpoint_on_the_profile_test_sets(resumed_run, tmp_pa
     try:
         checkpoint = run_dir / "checkpoints" / "stage_6.pt"
         done = subprocess.run([sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint),
-                               "--profile", "smoke", "--run-dir", str(out), "--domain-id", str(domain)],
+                               "--profile", "smoke", "--run-dir", str(out), "--domain-id", str(domain),
+                               "--robots", "1"],
                               env=ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs"), capture_output=True,
                               text=True, timeout=RUN_TIMEOUT, start_new_session=True, preexec_fn=die_with_parent)
     finally:

@@ -18,7 +18,7 @@ from pathlib import Path
 from cassl.experiment.algorithm import write_json
 from cassl.experiment.methods import METHODS, check_methods
 from cassl.experiment.profile import PROFILE_DIR, load_profile
-from cassl.launch.experiment import add_graph_arguments, check_run_folder, run_graph
+from cassl.launch.experiment import add_graph_arguments, check_run_folder, resolve_robots, run_graph
 from cassl_base.errors import ConfigError
 
 
@@ -60,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if profile.study is None:
         raise ConfigError(f"profile {profile.name} has no study section (config/profiles/study.yaml has one)")
     study_dir = (args.run_dir or Path("runs") / f"study-{profile.name}").resolve()
+    resolve_robots(args)
     orchestrator = {"task": "study", "study_methods": list(methods), "study_seeds": list(seeds)}
     check_run_folder(args, profile, study_dir, orchestrator)  # another run's folder: refused before study.json
     write_json(study_dir / "study.json", {

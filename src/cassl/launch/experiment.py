@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 from pathlib import Path
 
@@ -27,6 +28,7 @@ GRAPHS = PROFILE_DIR.parent / "graphs"  # cassl.yaml: the simulated robots; fetc
 VIEWER = NodeSpec(name="viewer", node="viewer", params=(PROFILE_DIR.parent / "viewer.yaml",), required=False)
 VIEW_PORT = 8765
 RELAUNCH_LIMIT = RESPAWN_LIMIT
+MAX_DEFAULT_ROBOTS = 4  # the default --robots of a simulated graph: one per core, at most this many
 
 
 def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -> None:
@@ -41,12 +43,25 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
                         help="ROS_DOMAIN_ID, 0..232 (default: a free one on this machine)")
     parser.add_argument("--stop-timeout", type=float, default=10.0, help="seconds a node gets to stop on SIGINT")
     parser.add_argument("--log-level", choices=LOG_LEVELS, help="every node's log level (default: info)")
-    parser.add_argument("--robots", type=robot_count, default=1,
-                        help="simulated robots, each under /robot_i with its own perception and planner (default 1)")
+    parser.add_argument("--robots", type=robot_count,
+                        help="simulated robots, each under /robot_i with its own perception and planner (default: "
+                             f"one per core, at most {MAX_DEFAULT_ROBOTS}, for the simulated graph; 1 for a real "
+                             "robot's graph or a graph split across hosts)")
     parser.add_argument("--view", type=view_port, nargs="?", const=VIEW_PORT, metavar="PORT",
                         help=f"serve the running graph to Foxglove on ws://127.0.0.1:PORT ({VIEW_PORT} when no PORT "
                              "is given; default: no viewer)")
     add_split_arguments(parser)
+
+
+def resolve_robots(args: argparse.Namespace) -> int:
+    """args.robots, its default filled in: one robot per core (at most MAX_DEFAULT_ROBOTS) where the graph simulates
+    its robots on this host alone, else 1 (a real robot's drivers are one robot; hosts of a split graph must agree).
+    The trials are the same whatever the count."""
+    if args.robots is None:
+        simulated = any(n.node == "sim_world" for n in load_graph(graph_path(args.graph)).nodes)
+        split = args.address is not None or args.nodes or args.skip_nodes
+        args.robots = min(MAX_DEFAULT_ROBOTS, os.cpu_count() or 1) if simulated and not split else 1
+    return args.robots
 
 
 def view_port(text: str) -> int:
@@ -81,6 +96,7 @@ def check_run_folder(args: argparse.Namespace, profile: Profile, run_dir: Path, 
 
 def run_graph(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
     """Launch the experiment graph for `profile` into `run_dir`, with the orchestrator's task (and more)."""
+    resolve_robots(args)
     run_dir = run_dir.resolve()
     session = check_run_folder(args, profile, run_dir, orchestrator).session
     lock = None
