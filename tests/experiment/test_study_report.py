@@ -61,6 +61,7 @@ def test_the_report_quotes_numbers_computed_from_the_outcomes(reported):
     assert f"{100 * row['novel']['rate']:.1f}%" in text and "Table III analogue" in text and "Fig. 6" in text
     assert "Ranking stability" in text and "paper's 4 trials a cell" in text
     assert "study tiny: 2 replicate(s)" in printed
+    assert "s: read 2 replicate(s) of study tiny; pairing" in printed and "s: figures" in printed  # progress
     assert "The centre constant (M0's most frequent greedy control vector held constant" in text  # no baselines ran
     assert "was not measured in this study" in text
 

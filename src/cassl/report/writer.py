@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
 
 from cassl_base.errors import ConfigError
@@ -95,10 +96,18 @@ def write_study_report(study_dir: Path, out: Path) -> None:
     from cassl.report.study_markdown import render_study
     from cassl.report.study_summary import build_study_summary, read_study
 
+    started = time.monotonic()
+
+    def step(what: str) -> None:  # progress: a study's report takes tens of seconds
+        print(f"[report] {time.monotonic() - started:5.1f} s: {what}", flush=True)
+
     study, replicates = read_study(study_dir)
+    step(f"read {len(replicates)} replicate(s) of study {study['profile']}; pairing their evaluations "
+         "(bootstrap intervals, McNemar tests)")
     summary = build_study_summary(study, replicates)
     try:
         out.mkdir(parents=True, exist_ok=True)
+        step("montages of the policy's crops (from the bags, where the study has them)")
         write_montages(study_dir, [r["seed"] for r in replicates])
         montages = []
         for r in replicates:
@@ -108,6 +117,7 @@ def write_study_report(study_dir: Path, out: Path) -> None:
                 if source.resolve() != target.resolve():
                     shutil.copyfile(source, target)
                 montages.append(target.name)
+        step("figures")
         figures = write_study_figures(summary, out)
         (out / "study_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (out / "report.md").write_text(render_study(summary, [f.name for f in figures], montages))
