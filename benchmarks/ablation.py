@@ -99,6 +99,9 @@ VARIANTS = {
         ("_joint", Variant(f"the joint head on the first {n} quasi-random trials, scoring the box's centre",
                            {"batch_trials": n, "head": "joint", "centre_patch": True}, f"batch{n}",
                            also=(f"batch{n}_modal_centre",))),
+        ("_joint_modal_centre", Variant(f"batch{n}_joint's most frequent greedy control vector, held constant, at "
+                                        "the box's centre: the joint learner's own centre constant", None,
+                                        f"batch{n}_joint", centre=True)),
     )},
 }
 NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch", "head")
