@@ -89,6 +89,10 @@ VARIANTS = {
                      "paper_batch's data, scoring the box's centre", {"batch_trials": 1960, "head": "joint",
                                                                       "centre_patch": True},
                      "paper_batch_centre", also=("paper_batch_modal_centre",)),
+    "joint_lcb": Variant("joint as an ensemble of three, its search on the members' mean success less one standard "
+                         "deviation of theirs (a lower confidence bound: no credit where the members disagree)",
+                         {"batch_trials": 1960, "head": "joint", "centre_patch": True, "members": 3, "pessimism": 1.0},
+                         "joint", also=("paper_batch_modal_centre",)),
     "joint_modal_centre": Variant("joint's most frequent greedy control vector, held constant, at the box's centre: "
                                   "the joint learner's own centre constant", None, "joint", centre=True),
     **{f"batch{n}{suffix}": v for n in (560, 1960, 5040, 10080) for suffix, v in (
@@ -104,7 +108,7 @@ VARIANTS = {
                                         f"batch{n}_joint", centre=True)),
     )},
 }
-NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch", "head")
+NETWORK_FIELDS = ("blind", "input_size", "trunk", "frozen", "patch_px", "centre_patch", "head", "pessimism")
 
 
 def variant_config(base: TrainConfig, changes: dict, seed: int) -> TrainConfig:

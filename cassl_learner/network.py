@@ -42,6 +42,7 @@ class NetworkConfig:
     patch_px: int = 0  # patches of this side in image pixels, keeping the object's apparent size; 0: the box's side
     centre_patch: bool = False  # inference scores one patch, at the box's centre, instead of sampled ones
     head: str = "marginal"  # marginal: the paper's per-control heads; joint: one logit per control vector (joint.py)
+    pessimism: float = 0.0  # an ensemble of joint heads searches mean - pessimism * std of its members' success
 
     def __post_init__(self) -> None:
         if self.trunk not in TRUNKS:
@@ -55,11 +56,13 @@ class NetworkConfig:
             raise ValueError(f"input_size must be at least 32 px, got {self.input_size}")
         if self.head not in HEADS:
             raise ValueError(f"unknown head {self.head!r}; heads are {', '.join(HEADS)}")
+        if self.pessimism < 0 or (self.pessimism and self.head != "joint"):
+            raise ValueError(f"pessimism must be 0, or positive with the joint head, got {self.pessimism}")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `blind`, `frozen`, `patch_px`, `centre_patch` and `head` only when not their
-        defaults, so the dicts of other networks (and the digests of checkpoints and runs made before the fields
-        existed) stay as they were."""
+        """The fields as JSON values; `blind`, `frozen`, `patch_px`, `centre_patch`, `head` and `pessimism` only when
+        not their defaults, so the dicts of other networks (and the digests of checkpoints and runs made before the
+        fields existed) stay as they were."""
         d = asdict(self)
         d["bins"] = list(self.bins)
         for name in ("blind", "frozen", "patch_px", "centre_patch"):
@@ -67,6 +70,8 @@ class NetworkConfig:
                 del d[name]
         if self.head == "marginal":
             del d["head"]
+        if not self.pessimism:
+            del d["pessimism"]
         return d
 
     @classmethod
@@ -210,12 +215,14 @@ class Ensemble(nn.Module):
         return self.members[0].config
 
     def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        if self.config.head == "joint":  # one search over the members' mean success
+        if self.config.head == "joint":  # one search over the members' mean success (less pessimism * their std)
             features = [member.features(images) for member in self.members]
+            k = self.config.pessimism
 
             def score(bins: torch.Tensor) -> torch.Tensor:
-                p = torch.stack([torch.sigmoid(m.joint(f, bins)) for m, f in zip(self.members, features)]).mean(0)
-                return torch.logit(p, eps=1e-7)
+                p = torch.stack([torch.sigmoid(m.joint(f, bins)) for m, f in zip(self.members, features)])
+                bound = p.mean(0) - k * p.std(0, unbiased=False) if k else p.mean(0)
+                return torch.logit(bound.clamp(1e-6, 1 - 1e-6))
             return joint_answer(score, len(images))
         outputs = [member(images) for member in self.members]
         return tuple(torch.logit(torch.stack([torch.sigmoid(o[i]) for o in outputs]).mean(0), eps=1e-7)

@@ -74,3 +74,28 @@ def test_rotation_augmentation_is_refused_with_the_joint_head():
         TrainConfig(NetworkConfig(head="joint"), rotate_theta=True)
     with pytest.raises(ValueError, match="unknown head"):
         NetworkConfig(head="both")
+
+
+class _Said(torch.nn.Module):
+    """A joint head stand-in: success `agree` for theta bin 3, `said` for theta bin 15, 0.1 elsewhere."""
+
+    def __init__(self, said: float) -> None:
+        super().__init__()
+        self.said = said
+
+    def forward(self, features: torch.Tensor, bins: torch.Tensor) -> torch.Tensor:
+        p = torch.full(bins.shape[:-1], 0.1)
+        p = torch.where(bins[..., 0] == 3, torch.tensor(0.7), p)
+        return torch.logit(torch.where(bins[..., 0] == 15, torch.tensor(self.said), p))
+
+
+@pytest.mark.parametrize("pessimism, theta", [(0.0, 15), (1.0, 3)])
+def test_a_pessimistic_ensemble_gives_no_credit_where_its_members_disagree(pessimism, theta):
+    config = NetworkConfig("compact", 32, head="joint", pessimism=pessimism)
+    members = [PolicyNet(config, pretrained=False).eval() for _ in range(2)]
+    for member, said in zip(members, (0.99, 0.5)):  # mean 0.745 at theta 15, but std 0.245; both 0.7 at theta 3
+        member.joint = _Said(said)
+    answer = Ensemble(members)(torch.zeros(1, 32, 32, 3, dtype=torch.uint8))
+    assert int(answer[0].argmax(1)) == theta
+    with pytest.raises(ValueError, match="pessimism"):
+        NetworkConfig(pessimism=1.0)
