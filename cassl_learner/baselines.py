@@ -21,12 +21,13 @@ CONSTANT_LOGIT = 8.0  # sigmoid(8) = 0.9997 for the chosen bin, 0.0003 for the o
 
 
 def constant_policy(network: NetworkConfig, bins: Sequence[int]) -> PolicyNet:
-    """A blind network whose greedy choice is `bins` (one per control) for every image and patch."""
+    """A blind network whose greedy choice is `bins` (one per control) for every image and patch: the paper's heads
+    whatever `network` has, its other settings (input size, the box's centre alone) kept."""
     bins = [int(b) for b in bins]
     if len(bins) != K or any(not 0 <= b < n for b, n in zip(bins, BINS)):
         raise ValueError(f"a constant policy needs one bin per control ({', '.join(c.name for c in CONTROLS)}) "
                          f"within {BINS}, got {bins}")
-    model = PolicyNet(replace(network, blind=True), pretrained=False)
+    model = PolicyNet(replace(network, blind=True, head="marginal", pessimism=0.0), pretrained=False)
     with torch.no_grad():
         for head, b in zip(model.heads, bins):
             fc8 = head[-1]

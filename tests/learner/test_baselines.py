@@ -43,6 +43,13 @@ def test_a_constant_policy_is_one_network_even_beside_an_ensembles_training(tmp_
     assert isinstance(loaded.model, PolicyNet) and loaded.train.members == 1
 
 
+def test_a_joint_learners_constant_is_the_paper_heads_at_its_centre(tmp_path):
+    joint = TrainConfig(NetworkConfig("compact", 32, centre_patch=True, head="joint", pessimism=1.0), members=3)
+    save_constant_policy(tmp_path / "centre.pt", joint, [3, 9, 0, 4, 2, 17])
+    network = load_checkpoint(tmp_path / "centre.pt").model.config
+    assert network.head == "marginal" and network.pessimism == 0 and network.centre_patch and network.blind
+
+
 def test_modal_bins_counts_each_control():
     chosen = np.array([[1, 2, 3, 4, 0, 5], [1, 2, 3, 0, 1, 6], [2, 2, 3, 0, 1, 6]])
     assert modal_bins(chosen).tolist() == [1, 2, 3, 0, 1, 6]
