@@ -82,6 +82,11 @@ FIGURES = [
     # README: the studies and ablations (docs/results)
     Figure(README, "+18.4 points above CASSL", "docs/results/study-study/report/study_summary.json",
            paths(("aggregate", "staged", "vs_cassl", "difference")), "{p[0]:+.1f} points above CASSL"),
+    Figure(README, "the centre constant scores 79.4%", "docs/results/ceiling/ceiling.json",
+           paths(("constant", "rate")), "the centre constant scores {p[0]:.1f}%"),
+    Figure(README, "each object's best vector, chosen on its other placements, 89.4%",
+           "docs/results/ceiling/ceiling.json", paths(("per_object_choice", "rate")),
+           "each object's best vector, chosen on its other placements, {p[0]:.1f}%"),
     Figure(README, "1,960-trial batch", "docs/results/ablation/ablation.json",
            paths(("variants", "paper_batch", "seeds", "0", "timing", "examples")), "{v[0]:,}-trial batch"),
     Figure(README, "69.4-71.4% with three training seeds", "docs/results/ablation/ablation.json",  # seed 0: 71.1

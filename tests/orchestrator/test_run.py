@@ -46,8 +46,8 @@ TRAINING_STARTED = re.compile(r"training M(\d) on \d+ trials: started")
 
 def _cassl_run(run_dir: Path, domain: int, env: dict, log: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "cassl.cli", "run", "--profile", "smoke", "--run-dir", str(run_dir),
-                             "--domain-id", str(domain), "--robots", "1"], env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                            start_new_session=True, preexec_fn=die_with_parent)
+                             "--domain-id", str(domain), "--robots", "1"], env=env, stdout=log.open("w"),
+                            stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=die_with_parent)
 
 
 class Launches(NamedTuple):
