@@ -21,7 +21,7 @@ from cassl.orchestrator.tasks import Task
 from cassl_base.errors import ConfigError
 from cassl_learner.datasets import record_from_message
 
-SAMPLE = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"  # a tiny run of before run.json
+SAMPLE = Path(__file__).resolve().parents[2] / "bags" / "tiny_run"  # kept without run.json, as older folders are
 
 
 class Killed(Exception):
