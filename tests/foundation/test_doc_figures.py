@@ -82,6 +82,12 @@ FIGURES = [
     # README: the studies and ablations (docs/results)
     Figure(README, "+18.4 points above CASSL", "docs/results/study-study/report/study_summary.json",
            paths(("aggregate", "staged", "vs_cassl", "difference")), "{p[0]:+.1f} points above CASSL"),
+    Figure(README, "toy scale: 28.0 s here", "docs/results/first_run/times.json", paths(("runs", 0, "seconds")),
+           "toy scale: {v[0]:.1f} s here"),
+    Figure(README, "the quick run took 352.9 s with one robot and 179.5 s with its default two, 0.51 of it",
+           "docs/results/first_run/times.json",
+           paths(("runs", 1, "seconds"), ("runs", 2, "seconds"), ("quick_default_over_one_robot",)),
+           "the quick run took {v[0]:.1f} s with one robot and {v[1]:.1f} s with its default two, {v[2]:.2f} of it"),
     Figure(README, "the centre constant scores 79.4%", "docs/results/ceiling/ceiling.json",
            paths(("constant", "rate")), "the centre constant scores {p[0]:.1f}%"),
     Figure(README, "each object's best vector, chosen on its other placements, 89.4%",
