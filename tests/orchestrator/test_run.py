@@ -147,10 +147,10 @@ def test_killed_run_resumes_without_losing_or_repeating_a_trial(resumed_run):
     done = int(re.search(r"(\d+) already in the bags", second).group(1))
     profile = load_profile("smoke")
     plan = experiment_plan(profile, object_splits)
-    stage1, stage2 = ([t.trial_id for t in plan if t.phase == Phase.CURRICULUM and t.stage == k] for k in (1, 2))
-    # killed inside stage 2, after M1 was trained (its first trial was done; the records in flight at the kill, the
-    # last of stage 1's among them on a fast machine, may not have reached the disk)
-    assert stage1[0] <= done <= stage2[-1]
+    stage2 = [t.trial_id for t in plan if t.phase == Phase.CURRICULUM and t.stage == 2]
+    # killed in stage 2: its first trial was done, though its record may not have reached the disk, and on a fast
+    # machine its last trial (of two) may be done and recorded before the SIGKILL lands (done counts records)
+    assert stage2[0] <= done <= stage2[-1] + 1
     ids = _trial_ids(closed_bags(run_dir / "bags"))
     assert len(ids) == len(plan) and len(set(ids)) == len(ids)
     assert "training M1" not in second  # stage 1's model was reused, not trained again
