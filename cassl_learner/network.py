@@ -198,7 +198,7 @@ class PolicyNet(nn.Module):
         applied vector in every column."""
         if self.config.head == "joint":
             return self.joint(self.features(images), bins.unsqueeze(1)).expand(-1, len(self.config.bins))
-        return torch.cat([z.gather(1, bins[:, i : i + 1]) for i, z in enumerate(self(images))], dim=1)
+        return applied(self(images), bins)
 
 
 class Ensemble(nn.Module):
@@ -235,17 +235,27 @@ def joint_answer(score, n: int) -> tuple[torch.Tensor, ...]:
     return slices(score, vectors)
 
 
+def applied(logits: Sequence[torch.Tensor], bins: torch.Tensor) -> torch.Tensor:
+    """The applied bin's logit of each control, (N, 6), from the marginal heads' logits."""
+    return torch.cat([z.gather(1, bins[:, i : i + 1]) for i, z in enumerate(logits)], dim=1)
+
+
 def grasp_loss(logits: Sequence[torch.Tensor], bins: torch.Tensor, success: torch.Tensor,
                mask: torch.Tensor | None = None) -> torch.Tensor:
-    """Eqn. 3: per control, binary cross-entropy of the applied bin's sigmoid against the outcome;
-    summed over the controls, averaged over the batch. `mask` (N, 6) leaves examples out of a control's term:
-    each control averages over its unmasked examples."""
-    total = logits[0].new_zeros(())
-    for i, z in enumerate(logits):
-        applied = z.gather(1, bins[:, i : i + 1]).squeeze(1)
+    """Eqn. 3 of the marginal heads' logits: applied_loss of their applied bins."""
+    return applied_loss(applied(logits, bins), success, mask)
+
+
+def applied_loss(logits: torch.Tensor, success: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+    """Eqn. 3 on the applied bins' logits (N, 6): per control, binary cross-entropy of the applied bin's sigmoid
+    against the outcome; summed over the controls, averaged over the batch. `mask` (N, 6) leaves examples out of a
+    control's term: each control averages over its unmasked examples. Each column is made contiguous: a strided one
+    is reduced in another order, which would change the last bits of every model's training."""
+    total = logits.new_zeros(())
+    for i in range(logits.shape[1]):
         if mask is None:
-            total = total + F.binary_cross_entropy_with_logits(applied, success)
+            total = total + F.binary_cross_entropy_with_logits(logits[:, i].contiguous(), success)
         else:
-            terms = F.binary_cross_entropy_with_logits(applied, success, reduction="none")
+            terms = F.binary_cross_entropy_with_logits(logits[:, i].contiguous(), success, reduction="none")
             total = total + (terms * mask[:, i]).sum() / mask[:, i].sum().clamp(min=1.0)
     return total

@@ -20,7 +20,7 @@ from torch.nn import functional as F
 
 from .augment import rotate_theta
 from .datasets import DatasetError, TrialDataset
-from .network import Ensemble, NetworkConfig, PolicyNet, grasp_loss
+from .network import Ensemble, NetworkConfig, PolicyNet, applied_loss
 
 
 @dataclass(frozen=True)
@@ -91,12 +91,13 @@ def _augmented_batch(data: TrialDataset, index: np.ndarray, device: str,
             torch.from_numpy(data.success[index]).to(device), torch.from_numpy(mask).to(device))
 
 
-def model_loss(model: PolicyNet, images: torch.Tensor, bins: torch.Tensor, success: torch.Tensor,
+def model_loss(model: PolicyNet, applied: torch.Tensor, success: torch.Tensor,
                mask: torch.Tensor | None = None) -> torch.Tensor:
-    """The training loss: Eqn. 3 over the marginal heads, or the joint head's cross-entropy of the applied vector."""
+    """The training loss of the applied bins' logits (PolicyNet.applied_logits): Eqn. 3 over the marginal heads,
+    or the joint head's cross-entropy of the applied vector."""
     if model.config.head == "joint":
-        return F.binary_cross_entropy_with_logits(model.applied_logits(images, bins)[:, 0], success)
-    return grasp_loss(model(images), bins, success, mask)
+        return F.binary_cross_entropy_with_logits(applied[:, 0], success)
+    return applied_loss(applied, success, mask)
 
 
 def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device: str = "cpu") -> dict:
@@ -106,8 +107,9 @@ def evaluate(model: PolicyNet, data: TrialDataset, batch_size: int = 256, device
     with torch.inference_mode():
         for start in range(0, n, batch_size):
             images, bins, success = _batch(data, np.arange(start, min(start + batch_size, n)), device)
-            loss += float(model_loss(model, images, bins, success)) * len(images)
-            correct += int(((model.applied_logits(images, bins) > 0).float() == success.unsqueeze(1)).sum())
+            applied = model.applied_logits(images, bins)
+            loss += float(model_loss(model, applied, success)) * len(images)
+            correct += int(((applied > 0).float() == success.unsqueeze(1)).sum())
     return {"loss": loss / n, "accuracy": correct / (n * len(data.bins[0]))}
 
 
@@ -158,7 +160,7 @@ def train_stage(
                 images, bins, success, mask = _augmented_batch(train, index, config.device, turns)
             else:
                 (images, bins, success), mask = _batch(train, index, config.device), None
-            loss = model_loss(model, images, bins, success, mask)
+            loss = model_loss(model, model.applied_logits(images, bins), success, mask)
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
