@@ -50,7 +50,8 @@ def render_study(s: dict, figures: Sequence[str], montages: Sequence[str]) -> st
         "interval over placements and an exact McNemar p-value. Every number is computed from the replicates' "
         "results.json.",
         aggregate_section(s),
-        baselines_aggregate_section(s) if s.get("aggregate_baselines") else NOT_MEASURED,
+        *([baselines_aggregate_section(s)] if s.get("aggregate_baselines") else []),
+        *([] if "centre" in s.get("aggregate_baselines", {}) else [NOT_MEASURED]),
     ]
     for r in s["replicates"]:
         parts += replicate_sections(s, r, figures)
@@ -140,8 +141,7 @@ def baselines_aggregate_section(s: dict) -> str:
     return ("## Baselines against M0, all replicates\n\n" + table(
         ["model", f"novel ({novel}) mean", "vs M0, placements resampled", "vs M0, across seeds (t)"], rows) +
             "\n\nA learned model is worth its image only by what it scores above the blind baselines on the same "
-            "placements; M0 retrained with another training seed shows how far training alone moves a model." +
-            ("" if "centre" in s["aggregate_baselines"] else "\n\n" + NOT_MEASURED))
+            "placements; M0 retrained with another training seed shows how far training alone moves a model.")
 
 
 def baselines_section(s: dict, r: dict) -> str:
@@ -154,8 +154,6 @@ def baselines_section(s: dict, r: dict) -> str:
                 f"{', '.join(f'{100 * x:.1f}%' for x in t['rates'])}, range {100 * t['range']:.1f} points, mean "
                 f"{mean(t['mean'])}; each retrained M0 disagrees with M0 on "
                 f"{', '.join(f'{100 * x:.0f}%' for x in t['disagreement'])} of the placements.")
-    if "centre" not in b["models"]:
-        line += "\n\n" + NOT_MEASURED
     return (f"### Baselines and training seeds, seed {r['seed']}\n\n" +
             table(["model", f"novel ({'+'.join(s['novel_sets'])})", "vs M0 (same placements)"], rows) + line)
 
