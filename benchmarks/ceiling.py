@@ -32,8 +32,7 @@ from ablation import PROFILE, evaluate
 
 from cassl.experiment.profile import load_profile
 from cassl.report.ceiling import PAPER_BATCH_CONSTANT, markdown, summarize, vectors
-from cassl_learner.baselines import save_constant_policy
-from cassl_learner.controls import BINS, NAMES
+from cassl_learner.baselines import constant_policy, save_constant_policy
 
 
 def main() -> None:
@@ -45,13 +44,15 @@ def main() -> None:
                         help="the centre constant's six bins, comma-separated")
     parser.add_argument("--robots", type=int, default=2, help="simulated robots of each evaluation (default 2)")
     args = parser.parse_args()
-    constant = tuple(int(b) for b in args.constant.split(","))
-    if len(constant) != len(BINS) or any(not 0 <= b < n for b, n in zip(constant, BINS)):
-        parser.error(f"--constant needs one bin per control ({', '.join(NAMES)}) within {BINS}")
     if args.vectors < 2:
         parser.error("--vectors must be at least 2")
     train = load_profile(PROFILE).train
     train = replace(train, network=replace(train.network, centre_patch=True))
+    try:  # the constant policy's own check of its bins
+        constant = tuple(int(b) for b in args.constant.split(","))
+        constant_policy(train.network, constant)
+    except ValueError as e:
+        parser.error(f"--constant {args.constant}: {e}")
     vs = vectors(constant, args.vectors)
     started = time.monotonic()
     outcomes, objects = [], None
