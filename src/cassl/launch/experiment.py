@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from cassl.cli import domain_id
+from cassl.cli import domain_id, integer
 from cassl.experiment.profile import PROFILE_DIR, Profile
 from cassl.launch.graph import LOG_LEVELS, NodeSpec, load_graph, with_log_level
 from cassl.launch.launcher import CRASHED, RESPAWN_LIMIT, RESPAWN_WINDOW, Launcher, recent_crashes
@@ -28,6 +28,7 @@ GRAPHS = PROFILE_DIR.parent / "graphs"  # cassl.yaml: the simulated robots; fetc
 VIEWER = NodeSpec(name="viewer", node="viewer", params=(PROFILE_DIR.parent / "viewer.yaml",), required=False)
 VIEW_PORT = 8765
 RELAUNCH_LIMIT = RESPAWN_LIMIT
+view_port = integer(0, 65535, what="a TCP port 0..65535 (0: a free one)")  # a --view argument
 MAX_DEFAULT_ROBOTS = 4  # the default --robots of a simulated graph: one per core, at most this many
 
 
@@ -62,13 +63,6 @@ def resolve_robots(args: argparse.Namespace) -> int:
         split = args.address is not None or args.nodes or args.skip_nodes
         args.robots = min(MAX_DEFAULT_ROBOTS, os.cpu_count() or 1) if simulated and not split else 1
     return args.robots
-
-
-def view_port(text: str) -> int:
-    """A --view argument: a TCP port, 0..65535 (0: a free one)."""
-    if not text.isdigit() or int(text) > 65535:
-        raise argparse.ArgumentTypeError(f"--view takes a port 0..65535, not '{text}'")
-    return int(text)
 
 
 def graph_path(name_or_path: str) -> Path:

@@ -8,22 +8,18 @@ viewer's) robot topics are taken once per robot, under each namespace.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 
 import yaml
 
+from cassl.cli import integer
 from cassl.launch.graph import Graph, NodeSpec
 
 ROBOT_NODES = ("sim_world", "perception", "planner", "guarded_move", "robot_state")  # the nodes of one robot
 RECORDING = ("recorder", "viewer")  # nodes that take the robots' topics, once per robot
 
 
-def robot_count(text: str) -> int:
-    """A --robots argument: a number of robots from 1 to 16."""
-    if not text.isdigit() or not 1 <= int(text) <= 16:
-        raise argparse.ArgumentTypeError(f"--robots takes a number of robots from 1 to 16, not '{text}'")
-    return int(text)
+robot_count = integer(1, 16, what="a number of robots, 1..16")  # a --robots argument
 
 
 def robot_namespaces(n: int) -> list[str]:
