@@ -1,4 +1,5 @@
-"""The one PyBullet world the sim's interface handlers share, and the rules for reaching it.
+"""The one PyBullet world the sim's interface handlers share, stepped by the node's simulation thread (the
+graph's drivers.physics.Physics).
 
 Every PyBullet call runs under `lock`. Scene changes run on the simulation thread (`on_sim_thread`: bodies
 created off it never reach the EGL renderer). A goal waits with `until` for a condition the simulation thread
@@ -9,45 +10,22 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 
-from cassl_sim.world import SimWorld
+from cassl_sim.drivers.physics import Physics
 
 FEEDBACK_PERIOD = 0.05  # s (wall) between action feedback messages
 
 
-class SharedWorld:
+class SharedWorld(Physics):
     """The world (built on the simulation thread), its lock and the handlers' shared state."""
 
     def __init__(self, seed: int, kinematic_free_space: bool) -> None:
-        self.world: SimWorld | None = None
-        self.lock = threading.Lock()
-        self.kinematic_free_space = kinematic_free_space
+        super().__init__(seed, kinematic_free_space)
         self.sim_calls: queue.SimpleQueue = queue.SimpleQueue()  # work that must run on the simulation thread
         self.watches: list = []  # (condition, Event) pairs checked after every step (until)
         self.wake = threading.Event()  # a paused simulation thread has work: a sim call or a goal
         self.running = True
-        self.busy: set[str] = set()  # the parts ("arm", "gripper") running a goal
-        self.goals_ended = 0  # goals ended so far: the simulation thread restarts the camera's period at each
-        self.scene_changed = False  # objects were placed: the camera's schedule restarts (simulation thread)
-        self.noise_seed, self.frame_index = seed, 0  # frame k after a scene command: noise from (seed, k)
-
-    @property
-    def moving(self) -> bool:
-        """Whether an arm or gripper goal runs."""
-        return bool(self.busy)
-
-    @contextmanager
-    def goal(self, part: str) -> Iterator[None]:
-        """While a goal of `part` ("arm" or "gripper") runs: `moving` holds, and its end counts in `goals_ended`
-        (a counter, not a flag: two goals ending at once cannot lose one)."""
-        self.busy.add(part)
-        try:
-            yield
-        finally:
-            self.busy.discard(part)
-            self.goals_ended += 1
 
     def run_sim_calls(self) -> bool:
         """On the simulation thread: run the queued calls (scene changes); returns whether there were any."""
