@@ -13,8 +13,6 @@ see planning.py.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -26,15 +24,8 @@ from cassl_base.transforms import quaternion_matrix
 from cassl_msgs.srv import PlanArm
 from cassl_planner import requests
 from cassl_planner.core import PlannerCore
-from cassl_planner.joint_trajectory import Trajectory, trajectory_msg
-from cassl_planner.obstacles import detection_box
 from cassl_planner.planning import PLANNERS
-
-CODES = {requests.OK: PlanArm.Request.RESULT_OK,
-         requests.INVALID_REQUEST: PlanArm.Request.RESULT_INVALID_REQUEST,
-         requests.UNREACHABLE: PlanArm.Request.RESULT_UNREACHABLE,
-         requests.GOAL_IN_COLLISION: PlanArm.Request.RESULT_GOAL_IN_COLLISION,
-         requests.NO_PLAN: PlanArm.Request.RESULT_NO_PLAN}
+from cassl_planner.service import PlanService
 
 
 class PlannerNode(Node):
@@ -69,6 +60,7 @@ class PlannerNode(Node):
         if error:
             raise ConfigError(f"planner: {error}")
         self.core = PlannerCore(config)
+        self.service = PlanService(self.core, self.intrinsics, self.camera, self.padding)
         self.add_on_set_parameters_callback(self._on_parameters)
         self.create_service(PlanArm, "planner/plan", self._plan)
         self.get_logger().info(f"planner up ({config.planner}, {config.max_checks} collision checks a search, "
@@ -92,43 +84,10 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
     def _plan(self, request: PlanArm.Request, response: PlanArm.Response) -> PlanArm.Response:
-        try:
-            result = self._solve(request)
-        except Exception as exc:  # a bad request must never take the service down
-            self.get_logger().error(f"planning request failed: {exc!r}")
-            result = requests.PlanResult(requests.INVALID_REQUEST, f"request could not be handled: {exc}")
-        response.result = CODES[result.code]
-        response.message = result.message
-        response.planning_time = float(result.planning_time)
-        if result.code == requests.OK:
-            response.trajectory = trajectory_msg(Trajectory(result.times, result.positions, result.velocities))
+        response, result = self.service.answer(request)
         text = f"plan: {result.message} ({result.planning_time:.3f} s)"
         if result.code == requests.OK:
             self.get_logger().info(text)
         else:
             self.get_logger().warning(text)
         return response
-
-    def _solve(self, request: PlanArm.Request) -> requests.PlanResult:
-        frame = request.goal_pose.header.frame_id
-        if not request.goal_joints and frame not in ("", rd.BASE_FRAME):
-            return requests.PlanResult(requests.INVALID_REQUEST,
-                                       f"goal_pose must be in {rd.BASE_FRAME}, got frame '{frame}'")
-        pose = request.goal_pose.pose
-        boxes, heights = [], []
-        for obj in request.obstacles.objects:
-            roi = obj.bbox
-            if not (math.isfinite(obj.height_pc) and math.isfinite(obj.table_height)) or roi.width == 0 \
-                    or roi.height == 0:
-                return requests.PlanResult(requests.INVALID_REQUEST, f"obstacle {obj.id} has no finite heights or bbox")
-            boxes.append(detection_box(str(obj.id), (roi.x_offset, roi.y_offset, roi.width, roi.height),
-                                       obj.height_pc, obj.table_height, self.intrinsics, *self.camera, self.padding))
-            heights.append(obj.table_height)
-        table = float(np.median(heights)) if heights else None
-        return self.core.plan(
-            list(request.start.name), list(request.start.position),
-            goal_position=[pose.position.x, pose.position.y, pose.position.z],
-            goal_quaternion=[pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w],
-            goal_joints=list(request.goal_joints), obstacles=boxes, allowed_contacts=set(request.allowed_contacts),
-            table_height=table, max_checks=int(request.max_checks), time_budget=float(request.time_budget),
-            seed=int(request.seed))

@@ -9,8 +9,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cassl.engines.launch import run_task
 from cassl.experiment.profile import load_profile
-from cassl.launch.experiment import add_graph_arguments, run_graph
+from cassl.launch.experiment import add_graph_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,4 +20,4 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     profile = load_profile(args.profile)
-    return run_graph(args, profile, args.run_dir or Path("runs") / f"{profile.name}-collect", {"task": "collect"})
+    return run_task(args, profile, args.run_dir or Path("runs") / f"{profile.name}-collect", {"task": "collect"})

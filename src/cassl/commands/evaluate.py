@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cassl.engines.launch import run_task
 from cassl.experiment.profile import load_profile
-from cassl.launch.experiment import add_graph_arguments, run_graph
+from cassl.launch.experiment import add_graph_arguments
 from cassl_base.errors import ConfigError
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
 
@@ -28,4 +29,4 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(str(exc)) from None
     profile = load_profile(args.profile)
     run_dir = args.run_dir or Path("runs") / f"{profile.name}-evaluate-{args.checkpoint.stem}"
-    return run_graph(args, profile, run_dir, {"task": "evaluate", "checkpoint": str(args.checkpoint.resolve())})
+    return run_task(args, profile, run_dir, {"task": "evaluate", "checkpoint": str(args.checkpoint.resolve())})

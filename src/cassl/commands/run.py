@@ -16,8 +16,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cassl.engines.launch import run_task
 from cassl.experiment.profile import load_profile
-from cassl.launch.experiment import add_graph_arguments, run_graph
+from cassl.launch.experiment import add_graph_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -26,4 +27,4 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     profile = load_profile(args.profile)
-    return run_graph(args, profile, args.run_dir or Path("runs") / profile.name, {"task": "experiment"})
+    return run_task(args, profile, args.run_dir or Path("runs") / profile.name, {"task": "experiment"})

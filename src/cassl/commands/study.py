@@ -15,16 +15,17 @@ import argparse
 import subprocess
 from pathlib import Path
 
+from cassl.engines.launch import default_workers, run_task
 from cassl.experiment.algorithm import write_json
 from cassl.experiment.methods import METHODS, check_methods
 from cassl.experiment.profile import PROFILE_DIR, load_profile
-from cassl.launch.experiment import add_graph_arguments, check_run_folder, resolve_robots, run_graph
+from cassl.launch.experiment import add_graph_arguments, check_run_folder, resolve_robots
 from cassl_base.errors import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_graph_arguments(parser, "runs/study-PROFILE")
-    parser.set_defaults(profile="study")
+    parser.set_defaults(profile="study", engine="local")
     parser.add_argument("--methods", default=",".join(METHODS),
                         help=f"comma-separated methods (default all: {','.join(METHODS)})")
     parser.add_argument("--seeds", default="0", help="comma-separated replicate seeds (default 0)")
@@ -61,13 +62,15 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"profile {profile.name} has no study section (config/profiles/study.yaml has one)")
     study_dir = (args.run_dir or Path("runs") / f"study-{profile.name}").resolve()
     resolve_robots(args)
+    args.workers = args.workers or default_workers()
     orchestrator = {"task": "study", "study_methods": list(methods), "study_seeds": list(seeds)}
     check_run_folder(args, profile, study_dir, orchestrator)  # another run's folder: refused before study.json
     write_json(study_dir / "study.json", {
         "command": f"cassl study --profile {args.profile} --methods {','.join(methods)} "
                    f"--seeds {','.join(map(str, seeds))} --robots {args.robots}"
-                   + ("" if args.graph == "cassl" else f" --graph {args.graph}"),
+                   + ("" if args.graph == "cassl" else f" --graph {args.graph}")
+                   + (f" --engine local --workers {args.workers}" if args.engine == "local" else " --engine graph"),
         "profile": profile.name, "methods": list(methods), "seeds": list(seeds), "commit": commit(),
-        "robots": args.robots,
+        "robots": args.robots, "engine": args.engine,
     })
-    return run_graph(args, profile, study_dir, orchestrator)
+    return run_task(args, profile, study_dir, orchestrator)

@@ -30,6 +30,7 @@ VIEW_PORT = 8765
 RELAUNCH_LIMIT = RESPAWN_LIMIT
 view_port = integer(0, 65535, what="a TCP port 0..65535 (0: a free one)")  # a --view argument
 MAX_DEFAULT_ROBOTS = 4  # the default --robots of a simulated graph: one per core, at most this many
+ENGINES = ("graph", "local")  # the node graph, or in-process workers (cassl.engines)
 
 
 def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -> None:
@@ -51,6 +52,12 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--view", type=view_port, nargs="?", const=VIEW_PORT, metavar="PORT",
                         help=f"serve the running graph to Foxglove on ws://127.0.0.1:PORT ({VIEW_PORT} when no PORT "
                              "is given; default: no viewer)")
+    parser.add_argument("--engine", choices=ENGINES, default="graph",
+                        help="graph: the node graph (a real robot's way, the default of run, collect and evaluate); "
+                             "local: in-process simulated robots without ROS, one worker process per core (the "
+                             "default of study); the same trials either way")
+    parser.add_argument("--workers", type=integer(1, 256, what="a worker count 1..256"),
+                        help="in-process workers with --engine local (default: one per core)")
     add_split_arguments(parser)
 
 

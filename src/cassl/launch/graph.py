@@ -43,6 +43,16 @@ class NodeSpec:
     environment: dict[str, str] = field(default_factory=dict)  # set by the launcher's caller, not the graph file
     log_level: str = ""  # rcl's --log-level (LOG_LEVELS), '' for its default (info): set by `--log-level`
 
+    def parameter_values(self) -> dict:
+        """The parameters this node starts with: its files' (for every node, `/**`, or for its name), then the
+        inline ones."""
+        values: dict = {}
+        for path in self.params:
+            document = yaml.safe_load(path.read_text()) or {}
+            for key in ("/**", self.name, f"/{self.name}"):
+                values.update((document.get(key) or {}).get("ros__parameters", {}))
+        return {**values, **self.parameters}
+
     def ros_args(self, run_dir: Path) -> list[str]:
         """The `--ros-args ...` list that gives this node its name, namespace, parameters and remaps.
 

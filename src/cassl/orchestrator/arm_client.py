@@ -14,6 +14,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from cassl.orchestrator import records
+from cassl.orchestrator.answers import ARM_COLLISION, ARM_ERROR, ARM_OFF_GOAL, ARM_OK, check_motion, planned
 from cassl.orchestrator.calls import Caller, SafeActionClient
 from cassl.orchestrator.failures import Rejected, TrialFailed
 from cassl.orchestrator.hand_client import HandClient
@@ -22,14 +23,9 @@ from cassl_base import description as rd
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import PlanArm
-from cassl_planner.joint_trajectory import Trajectory, trajectory_msg, trajectory_of
+from cassl_planner.joint_trajectory import Trajectory, trajectory_msg
 from control_msgs.action import FollowJointTrajectory
 
-PLAN_OUTCOMES = {PlanArm.Request.RESULT_UNREACHABLE: GraspTrial.OUTCOME_UNREACHABLE,
-                 PlanArm.Request.RESULT_GOAL_IN_COLLISION: GraspTrial.OUTCOME_COLLISION,
-                 PlanArm.Request.RESULT_NO_PLAN: GraspTrial.OUTCOME_PLAN_FAILED,
-                 PlanArm.Request.RESULT_INVALID_REQUEST: GraspTrial.OUTCOME_ERROR}
-ARM_OK, ARM_COLLISION, ARM_OFF_GOAL, ARM_ERROR = "ok", "collision", "off goal", "error"  # how an arm motion ended
 _FJT = FollowJointTrajectory.Result
 ARM_ERRORS = {_FJT.SUCCESSFUL: ARM_OK, _FJT.PATH_TOLERANCE_VIOLATED: ARM_COLLISION,
               _FJT.GOAL_TOLERANCE_VIOLATED: ARM_OFF_GOAL}  # any other FollowJointTrajectory code: ARM_ERROR
@@ -69,16 +65,11 @@ class ArmClient:
         goal.pose = records.pose(position, quaternion)
         request = PlanArm.Request(start=start, goal_pose=goal, obstacles=seen.detections,
                                   allowed_contacts=[str(seen.target.id)], seed=seed)
-        response = self.calls.service(self.planner, request, self.plan_timeout)
-        if response.result != PlanArm.Request.RESULT_OK:
-            raise TrialFailed(PLAN_OUTCOMES.get(response.result, GraspTrial.OUTCOME_ERROR),
-                              f"planning the pre-grasp: {response.message}")
-        return trajectory_of(response.trajectory)
+        return planned(self.calls.service(self.planner, request, self.plan_timeout))
 
     def move(self, trajectory: Trajectory, what: str, guarded: bool = False, may_stop: bool = False,
              open_hand: bool = False) -> Moved:
-        """An arm that hits something is a collision; a motion that ends off its goal is an error unless it may
-        stop (the approach on contact, the lift under a load)."""
+        """How the motion ended, as answers.check_motion judges it."""
         opening = self.beside.submit(self.hand.open) if open_hand else None
         try:
             msg = trajectory_msg(trajectory)
@@ -93,10 +84,7 @@ class ArmClient:
             if opening is not None:
                 opening.result()
         self.moved = time.time_ns()
-        if code == ARM_COLLISION:
-            raise TrialFailed(GraspTrial.OUTCOME_COLLISION, f"{message} {what}")
-        if code == ARM_ERROR or (code == ARM_OFF_GOAL and not may_stop):
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"arm {what}: {message}")
+        check_motion(code, message, what, may_stop)
         if guarded:
             return Moved(arm_positions(result.final_state), tuple(result.touched))
         return Moved(trajectory.positions[-1])

@@ -8,21 +8,15 @@ import time
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
+from cassl.orchestrator.answers import fingers_closing_on_something
 from cassl.orchestrator.calls import Caller, SafeActionClient
 from cassl.orchestrator.failures import NodeTimeout, Rejected, TrialFailed
 from cassl.orchestrator.sensors import Sensors
-from cassl_base import description as rd
 from cassl_base.hand import CLOSED_POSITION, OPEN_POSITION, ROBOTIQ_MODES
 from cassl_msgs.msg import GraspTrial
 from control_msgs.action import GripperCommand
-from robotiq_3f_interfaces.msg import GraspingMode, ObjectDetectionStatus, Status
+from robotiq_3f_interfaces.msg import GraspingMode
 from robotiq_3f_interfaces.srv import ChangeGraspingMode
-
-
-def fingers_closing_on_something(status: Status) -> int:
-    """How many fingers the hand's status calls stopped on an object while closing."""
-    closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING
-    return sum(getattr(status, f"finger_{f}_object_detection").status == closing for f in rd.FINGERS)
 
 
 class HandClient:

@@ -10,16 +10,15 @@ from geometry_msgs.msg import Pose
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
+from cassl.orchestrator.answers import fingers_closing_on_something, risen
 from cassl.orchestrator.calls import Caller
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
-from cassl.orchestrator.hand_client import fingers_closing_on_something
 from cassl.orchestrator.scene_client import SceneClient
 from cassl.orchestrator.sensors import Sensors
 from cassl.orchestrator.trial import Seen
 from cassl_base.camera import Camera
 from cassl_base.image_conversion import depth_metres
 from cassl_base.judge import JudgeConfig, judge, moved_share, object_mask
-from cassl_base.motion import LIFT_HEIGHT
 from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import SceneCommand
 
@@ -42,8 +41,7 @@ class SceneJudge:
                                    self.timeout)
         if not scene.success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"sim scene: {scene.message}")
-        rise = max((p.position.z for p in scene.poses), default=placed.position.z) - placed.position.z
-        return rise >= LIFT_HEIGHT / 2, f"object lost during lift (rose {100 * rise:.1f} cm)"
+        return risen(placed, list(scene.poses))
 
 
 class SensedJudge:

@@ -5,29 +5,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
+from cassl.orchestrator.answers import decision_of, grasp_request
 from cassl.orchestrator.calls import Caller
 from cassl.orchestrator.failures import TrialFailed
 from cassl.orchestrator.trial import Decision, Seen
-from cassl_base.codes import PolicyMode
-from cassl_learner import samplers
-from cassl_learner.controls import values_of
 from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
-
-
-def decision_of(response: GetGraspPolicy.Response) -> Decision:
-    c = response.controls
-    choice = samplers.Choice(np.asarray(c.bins, dtype=np.int64),
-                             values_of(c),
-                             np.asarray(response.sampling_rules, dtype=np.uint8))
-    return Decision(choice, (response.patch_x, response.patch_y), response.model_id,
-                    tuple(response.probabilities))
 
 
 class PolicyClient:
@@ -48,12 +36,7 @@ class PolicyClient:
             raise RuntimeError(f"policy_server could not load {checkpoint}: {response.message}")
 
     def choose(self, trial: PlannedTrial, sampling: Sampling, seen: Seen) -> Decision:
-        mode = PolicyMode[sampling.mode.upper()]
-        request = GetGraspPolicy.Request(image=seen.rgb, object=seen.target, mode=int(mode),
-                                         stage_dimension=sampling.stage_dimension,
-                                         learned_dimensions=list(sampling.learned), epsilon=sampling.epsilon,
-                                         seed=trial.seed)
-        response = self.calls.service(self.policy, request, self.timeout)
+        response = self.calls.service(self.policy, grasp_request(trial, sampling, seen), self.timeout)
         if not response.success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"policy: {response.message}")
         return decision_of(response)

@@ -26,17 +26,18 @@ import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import CameraInfo, Image, RegionOfInterest
+from sensor_msgs.msg import CameraInfo, Image
 
 from cassl.perception.background import ForegroundConfig
 from cassl.perception.detection import DetectionConfig
+from cassl.perception.messages import detected_objects
 from cassl.perception.pipeline import Perception, draw
 from cassl_base.camera import Camera
 from cassl_base.description import camera_pose
 from cassl_base.errors import ConfigError, NodeFinished
 from cassl_base.image_conversion import depth_metres, from_image_msg, to_image_msg
 from cassl_base.transforms import quaternion_matrix
-from cassl_msgs.msg import DetectedObject, DetectedObjects
+from cassl_msgs.msg import DetectedObjects
 from cassl_msgs.srv import LearnBackground
 
 PENDING_FRAMES = 10  # unmatched RGB or depth images kept while waiting for their partner
@@ -156,16 +157,7 @@ class PerceptionNode(Node):
             if not perception.ready:
                 return
             detections = perception.process(rgb, depth)
-        out = DetectedObjects()
-        out.header.stamp = rgb_msg.header.stamp
-        out.header.frame_id = "base_link"
-        for i, d in enumerate(detections):
-            x, y, w, h = d.bbox
-            obj = DetectedObject(id=i, mask_area=d.mask_area, height_pc=d.height_pc, table_height=d.table_height)
-            obj.bbox = RegionOfInterest(x_offset=x, y_offset=y, width=w, height=h)
-            obj.centroid.x, obj.centroid.y, obj.centroid.z = d.centroid
-            out.objects.append(obj)
-        self.objects_pub.publish(out)
+        self.objects_pub.publish(detected_objects(detections, rgb_msg.header.stamp))
         if self.publish_debug:
             self.debug_pub.publish(to_image_msg(draw(rgb, detections), "rgb8", rgb_msg.header.frame_id,
                                                 rgb_msg.header.stamp))

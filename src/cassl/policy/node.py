@@ -11,11 +11,9 @@ from __future__ import annotations
 import torch
 from rclpy.node import Node
 
-from cassl.policy.service_core import PolicyCore, PolicyRequestError
+from cassl.policy.service_core import PolicyCore, PolicyRequestError, response_of
 from cassl_base.errors import ConfigError
 from cassl_learner.checkpoints import CheckpointError
-from cassl_learner.controls import message_fields
-from cassl_msgs.msg import GraspControls
 from cassl_msgs.srv import GetGraspPolicy, LoadPolicy
 
 
@@ -49,18 +47,11 @@ class PolicyServerNode(Node):
     def get_grasp(self, request: GetGraspPolicy.Request, response: GetGraspPolicy.Response) -> GetGraspPolicy.Response:
         """Answer one request, or explain why not."""
         try:
-            answer = self.core.answer(request)
+            return response_of(self.core.answer(request))
         except PolicyRequestError as e:
             response.success, response.message = False, str(e)
             self.get_logger().warning(f"rejected request: {e}")
             return response
-        response.controls = GraspControls(**message_fields(answer.values), bins=[int(b) for b in answer.bins])
-        response.sampling_rules = [int(r) for r in answer.rules]
-        response.patch_x, response.patch_y = answer.patch
-        response.probabilities = answer.probabilities.tolist()
-        response.model_id = answer.model_id
-        response.success = True
-        return response
 
     def load(self, request: LoadPolicy.Request, response: LoadPolicy.Response) -> LoadPolicy.Response:
         """Switch to another checkpoint; on failure the current model stays."""

@@ -20,10 +20,12 @@ from cassl_base.codes import PolicyMode
 from cassl_base.image_conversion import from_image_msg
 from cassl_learner import samplers
 from cassl_learner.checkpoints import CheckpointError, load_checkpoint
-from cassl_learner.controls import NAMES, index_of
+from cassl_learner.controls import NAMES, index_of, message_fields
 from cassl_learner.inference import infer
 from cassl_learner.network import PolicyNet
 from cassl_learner.patches import Box, sample_centres
+from cassl_msgs.msg import GraspControls
+from cassl_msgs.srv import GetGraspPolicy
 
 
 class PolicyRequestError(ValueError):
@@ -42,6 +44,15 @@ class Answer:
     patch: tuple[int, int]
     probabilities: np.ndarray
     model_id: str
+
+
+def response_of(answer: Answer) -> GetGraspPolicy.Response:
+    """The GetGraspPolicy response of an answer."""
+    response = GetGraspPolicy.Response(success=True, model_id=answer.model_id, patch_x=answer.patch[0],
+                                       patch_y=answer.patch[1], sampling_rules=[int(r) for r in answer.rules],
+                                       probabilities=answer.probabilities.tolist())
+    response.controls = GraspControls(**message_fields(answer.values), bins=[int(b) for b in answer.bins])
+    return response
 
 
 def model_id_of(path: Path, stage: int) -> str:

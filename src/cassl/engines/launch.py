@@ -1,0 +1,76 @@
+"""A task on the in-process engine, as `cassl run`, `collect`, `evaluate` and `study --engine local` run it: the
+run folder's identity claimed as for the graph, one new bag of trial records, the workers built with the graph
+file's node parameters (and the profile's policy settings, as the graph's launch sets them), the report at the
+end."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from cassl.engines.local import ROBOTS, LocalEngine, TrialBag
+from cassl.experiment.profile import Profile
+from cassl.launch.experiment import check_run_folder, graph_path, run_graph
+from cassl.launch.graph import load_graph
+from cassl.recorder.node import unique_bag_path
+from cassl.report.writer import write_report
+from cassl_base.errors import ConfigError
+
+
+def default_workers() -> int:
+    """One worker per core."""
+    return os.cpu_count() or 1
+
+
+def robot_parameters(graph_file: Path, profile: Profile) -> tuple[str, dict[str, dict]]:
+    """The in-process robot of a graph and its nodes' parameters, by node kind (sim_world, perception, ...)."""
+    graph = load_graph(graph_file)
+    parameters = {n.node: n.parameter_values() for n in graph.nodes}
+    robot = next((kind for kind in ROBOTS if kind in parameters), None)
+    if robot is None:
+        raise ConfigError(f"the in-process engine runs simulated robots: graph {graph_file} has no "
+                          f"{' or '.join(ROBOTS)} node")
+    parameters["policy_server"] = {**parameters.get("policy_server", {}), "n_patches": profile.n_patches,
+                                   "epsilon_post": profile.epsilon_post, "epsilon_pre": profile.epsilon_pre}
+    return ROBOTS[robot], parameters
+
+
+def run_task(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
+    """The orchestrator's task over `run_dir` on the engine `args.engine` picks; the exit code."""
+    if args.engine == "local":
+        return run_local(args, profile, run_dir, orchestrator)
+    return run_graph(args, profile, run_dir, orchestrator)
+
+
+def run_local(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
+    """Run the orchestrator's task over `run_dir` on `args.workers` in-process workers; 0 when it finished."""
+    run_dir = run_dir.resolve()
+    target, parameters = robot_parameters(graph_path(args.graph), profile)
+    task = check_run_folder(args, profile, run_dir, orchestrator)
+    path = unique_bag_path(run_dir / "bags", "run")
+    task.current_bag = path.name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    workers = args.workers or default_workers()
+
+    def say(text: str) -> None:
+        print(f"[{args.command}] {text}", flush=True)
+
+    say(f"profile {profile.name}, task {task.name}, run folder {run_dir}, session {task.session}, bag "
+        f"bags/{path.name}, {workers} in-process worker{'s' if workers > 1 else ''}")
+    bag = TrialBag(path)
+    engine = LocalEngine(target, parameters, workers, bag, say)
+    try:
+        task.run(engine, say)
+    except KeyboardInterrupt:
+        say("interrupted: the same command resumes")
+        return 130
+    finally:
+        engine.close()
+        bag.close()
+    try:
+        write_report(run_dir)
+    except ConfigError as exc:
+        print(f"warning: no report: {exc}", file=sys.stderr)
+    return 0

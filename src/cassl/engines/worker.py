@@ -1,0 +1,38 @@
+"""One in-process worker's side: its robot, built once per process, runs trials and hands back each record
+serialized (CDR, as the graph's recorder receives it) with the traceback of an unexpected error."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Mapping
+from pathlib import Path
+
+from rclpy.serialization import serialize_message
+
+from cassl.experiment.plan import PlannedTrial
+from cassl.experiment.steps import Sampling
+from cassl.orchestrator import records
+from cassl.orchestrator.trial import run_grasp_trial
+
+_state: dict = {}  # this process's robot, its name and the checkpoint its policy holds
+
+
+def start(target: str, parameters: Mapping[str, dict], name: str = "") -> None:
+    """Build this process's robot: `target` "module:Class", called with the graph's node parameters."""
+    import torch
+    torch.set_num_threads(1)  # one core a worker, as the graph's policy server has (torch_threads 1)
+    module, _, attr = target.partition(":")
+    robot = getattr(importlib.import_module(module), attr)(parameters)
+    _state.update(robot=robot, checkpoint=None, name=name or f"worker_{__import__('os').getpid()}")
+
+
+def run(trial: PlannedTrial, sampling: Sampling, checkpoint: Path | None, session: str) -> tuple[bytes, str]:
+    """Run one trial with the policy at `checkpoint` (None: none needed): its GraspTrial serialized, and the
+    traceback of an unexpected error ('' when none)."""
+    robot = _state["robot"]
+    if checkpoint is not None and checkpoint != _state["checkpoint"]:
+        robot.load_policy(checkpoint)
+        _state["checkpoint"] = checkpoint
+    result = run_grasp_trial(robot, trial, sampling)
+    msg = records.trial_message(trial, sampling, result, session, _state["name"], robot.clock())
+    return serialize_message(msg), result.error
