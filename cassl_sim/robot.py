@@ -46,7 +46,7 @@ from cassl_sim.drivers.arm import CANCELED, COLLISION, DONE, TRACKING, ArmDriver
 from cassl_sim.drivers.hand import HandDriver
 from cassl_sim.drivers.head_camera import CameraDriver
 from cassl_sim.drivers.physics import SteppedPhysics
-from cassl_sim.drivers.scene import CLEAR, PLACE, RESET, SceneDriver
+from cassl_sim.drivers.scene import PLACE, RESET, SceneDriver
 from cassl_sim.world import SimWorld
 
 ARM_CODES = {DONE: answers.ARM_OK, CANCELED: answers.ARM_OK, COLLISION: answers.ARM_COLLISION,
@@ -172,11 +172,8 @@ class SimRobot:
         """The robot's clock: its world's sim time [s]."""
         return self.world.time
 
-    def clear(self) -> None:
-        """An empty table (the environment's reset)."""
-        self._scene(CLEAR)
-
-    def close_world(self) -> None:
+    def shutdown(self) -> None:
+        """Disconnect the world (the planner's OMPL objects live as long as the process: leave it with os._exit)."""
         self.world.close()
 
     def _scene(self, command: int, object_ids=(), seed: int = 0, poses=()) -> tuple[float, list[Pose]]:

@@ -1,6 +1,7 @@
 """The layers: nothing but the sim's own package imports cassl_sim (the sim is one implementation of the robot);
 the cores (cassl_base, the ground floor, and the learner, planner and sim) import neither cassl nor rclpy outside
-their node files, and the ground floor imports no other core."""
+their node files (for the sim also its in-process robot and Gymnasium environment, which wire it to cassl's
+perception, policy and trial as its node wires it to ROS), and the ground floor imports no other core."""
 
 import ast
 from pathlib import Path
@@ -34,7 +35,8 @@ def test_the_scan_finds_an_import_of_the_sim(tmp_path):
 
 
 CORES = ("cassl_base", "cassl_learner", "cassl_planner", "cassl_sim")  # ROS-free but for their node files
-NODE_FILES = ("cassl_planner/node.py", "cassl_sim/node.py", "cassl_sim/handlers/")
+NODE_FILES = ("cassl_planner/node.py", "cassl_sim/node.py", "cassl_sim/handlers/",
+              "cassl_sim/robot.py", "cassl_sim/gym_env.py")  # the sim wired to the app: to ROS, or in-process
 
 
 def test_the_cores_import_neither_cassl_nor_rclpy_outside_their_node_files():

@@ -27,6 +27,7 @@ pytest.importorskip("rclpy")
 
 from rosbags.highlevel import AnyReader  # noqa: E402
 
+from cassl.bag.diff import diff_trials  # noqa: E402
 from cassl.bag.typestore import cassl_typestore  # noqa: E402
 from cassl.experiment.objects import object_splits  # noqa: E402
 from cassl.experiment.plan import experiment_plan  # noqa: E402
@@ -281,6 +282,20 @@ def _differences(a, b) -> list[str]:
 FAULT_VICTIMS = ("sim_world_0", "perception_1", "planner_0", "policy_server", "recorder", "orchestrator")  # each kind
 
 
+def test_the_in_process_engine_runs_the_graphs_trials_field_by_field(resumed_run, tmp_path):
+    """`cassl run --profile smoke --engine local --workers 2`: every trial of the (killed and resumed) graph run,
+    training included, does the same in-process (`cassl bag diff`: every field but times, stamps, session and
+    robot)."""
+    assert resumed_run.code == 0
+    log = tmp_path / "local.log"
+    with log.open("w") as out:
+        code = subprocess.run([sys.executable, "-m", "cassl.cli", "run", "--profile", "smoke", "--engine", "local",
+                               "--workers", "2", "--run-dir", str(tmp_path / "local")], stdout=out,
+                              stderr=subprocess.STDOUT, timeout=RUN_TIMEOUT).returncode
+    assert code == 0, log.read_text()[-3000:]
+    assert diff_trials(closed_bags(resumed_run.run_dir / "bags"), closed_bags(tmp_path / "local" / "bags")) == []
+
+
 def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as_undisturbed(resumed_run, tmp_path):
     """`cassl study --profile smoke --methods cassl --robots 2` while every kind of node is SIGKILLed in turn,
     one every 14 trials: it finishes with exit 0, every planned trial of each session is in the bags exactly
@@ -293,7 +308,7 @@ def test_a_study_with_a_node_killed_every_few_trials_records_every_trial_once_as
     domain, lock = claim_domain_id()
     env = ros_environment(domain, "LOCALHOST", tmp_path / "ros_logs")
     command = [sys.executable, "-m", "cassl.cli", "study", "--profile", "smoke", "--methods", "cassl", "--seeds", "0",
-               "--robots", "2", "--run-dir", str(folder), "--domain-id", str(domain)]
+               "--engine", "graph", "--robots", "2", "--run-dir", str(folder), "--domain-id", str(domain)]
     try:
         with FaultInjector(log, FAULT_VICTIMS, every=14, kills=len(FAULT_VICTIMS)) as faults:
             process = subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT,

@@ -24,16 +24,15 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
-def robot_parameters(graph_file: Path, profile: Profile) -> tuple[str, dict[str, dict]]:
-    """The in-process robot of a graph and its nodes' parameters, by node kind (sim_world, perception, ...)."""
+def robot_parameters(graph_file: Path) -> tuple[str, dict[str, dict]]:
+    """The in-process robot of a graph ("module:Class") and its nodes' parameters, by node kind (sim_world,
+    perception, ...)."""
     graph = load_graph(graph_file)
     parameters = {n.node: n.parameter_values() for n in graph.nodes}
     robot = next((kind for kind in ROBOTS if kind in parameters), None)
     if robot is None:
         raise ConfigError(f"the in-process engine runs simulated robots: graph {graph_file} has no "
                           f"{' or '.join(ROBOTS)} node")
-    parameters["policy_server"] = {**parameters.get("policy_server", {}), "n_patches": profile.n_patches,
-                                   "epsilon_post": profile.epsilon_post, "epsilon_pre": profile.epsilon_pre}
     return ROBOTS[robot], parameters
 
 
@@ -47,7 +46,9 @@ def run_task(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestr
 def run_local(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
     """Run the orchestrator's task over `run_dir` on `args.workers` in-process workers; 0 when it finished."""
     run_dir = run_dir.resolve()
-    target, parameters = robot_parameters(graph_path(args.graph), profile)
+    target, parameters = robot_parameters(graph_path(args.graph))
+    parameters["policy_server"] = {**parameters.get("policy_server", {}), "n_patches": profile.n_patches,
+                                   "epsilon_post": profile.epsilon_post, "epsilon_pre": profile.epsilon_pre}
     task = check_run_folder(args, profile, run_dir, orchestrator)
     path = unique_bag_path(run_dir / "bags", "run")
     task.current_bag = path.name

@@ -3,7 +3,10 @@ serialized (CDR, as the graph's recorder receives it) with the traceback of an u
 
 from __future__ import annotations
 
+import atexit
 import importlib
+import os
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -17,13 +20,22 @@ from cassl.orchestrator.trial import run_grasp_trial
 _state: dict = {}  # this process's robot, its name and the checkpoint its policy holds
 
 
+def _leave() -> None:
+    """The worker's exit: flushed, then os._exit (OMPL 1.7 aborts while its objects are destroyed at the
+    interpreter's exit, as cassl.run_node's nodes leave too)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
+
+
 def start(target: str, parameters: Mapping[str, dict], name: str = "") -> None:
     """Build this process's robot: `target` "module:Class", called with the graph's node parameters."""
     import torch
+    atexit.register(_leave)
     torch.set_num_threads(1)  # one core a worker, as the graph's policy server has (torch_threads 1)
     module, _, attr = target.partition(":")
     robot = getattr(importlib.import_module(module), attr)(parameters)
-    _state.update(robot=robot, checkpoint=None, name=name or f"worker_{__import__('os').getpid()}")
+    _state.update(robot=robot, checkpoint=None, name=name or f"worker_{os.getpid()}")
 
 
 def run(trial: PlannedTrial, sampling: Sampling, checkpoint: Path | None, session: str) -> tuple[bytes, str]:
