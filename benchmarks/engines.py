@@ -92,6 +92,7 @@ def main() -> None:
     parser.add_argument("--work", type=Path, help="where the run folders go (default: a temporary folder)")
     args = parser.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="engines-"))
+    work.mkdir(parents=True, exist_ok=True)
     cassl = [sys.executable, "-m", "cassl.cli"]
     engines = {"graph": ["--engine", "graph", "--robots", "2"], "local": ["--engine", "local", "--workers", "2"]}
     result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine()},
