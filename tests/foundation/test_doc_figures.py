@@ -63,6 +63,7 @@ MASK = ("perception_mask", "against_graph_truth")
 SIM_TRUTH = ("perception_mask", "against_sim_truth")
 PROFILE = TPUT + "profile_quick_1robot_render_cache.json"
 GVS = TPUT + "graph_vs_sim.json"
+ENGINES = TPUT + "engines.json"
 
 FIGURES = [
     # README: the quick run (docs/results/quick)
@@ -121,6 +122,23 @@ FIGURES = [
     *[Figure(BENCH, "70% of the trials keep their success", TPUT + "physics_step.json",
              paths(("paired_with_base", hz, "same_success")), "{v[0]:.0%} of the trials keep their success")
       for hz in ("180_hz", "120_hz")],
+    Figure(BENCH, "graph 223.1 trials/min at 0.494 CPU-s a trial, in-process 560.6 at 0.210 (2.51x)", ENGINES,
+           paths(("batch", "graph", "trials_per_min"), ("batch", "graph", "cpu_s_per_trial"),
+                 ("batch", "local", "trials_per_min"), ("batch", "local", "cpu_s_per_trial"), ("batch", "speedup")),
+           "graph {v[0]:.1f} trials/min at {v[1]:.3f} CPU-s a trial, in-process {v[2]:.1f} at {v[3]:.3f} "
+           "({v[4]:.2f}x)"),
+    Figure(BENCH, "graph 229.0 at 0.491, in-process 425.0 at 0.278 (1.86x)", ENGINES,
+           paths(("greedy", "graph", "trials_per_min"), ("greedy", "graph", "cpu_s_per_trial"),
+                 ("greedy", "local", "trials_per_min"), ("greedy", "local", "cpu_s_per_trial"), ("greedy", "speedup")),
+           "graph {v[0]:.1f} at {v[1]:.3f}, in-process {v[2]:.1f} at {v[3]:.3f} ({v[4]:.2f}x)"),
+    Figure(BENCH, "greedy: 300 compared, 0 differ", ENGINES,
+           paths(("greedy", "outcomes", "compared"), ("greedy", "outcomes", "differ")),
+           "greedy: {v[0]} compared, {v[1]} differ"),
+    Figure(BENCH, "batch: 300 compared, 1 differs (trial 53", ENGINES,
+           paths(("batch", "outcomes", "compared"), ("batch", "outcomes", "differ"),
+                 ("batch", "outcomes", "differing_trials", 0)),
+           "batch: {v[0]} compared, {v[1]} differs (trial {v[2]}"),
+    Figure(BENCH, "rise prints as 0.0 and -0.0 cm", "docs/engines.md"),
     Figure(BENCH, "EST median 42 ms, p95 163 ms", "docs/perception_planner.md"),
     Figure(BENCH, "RRTConnect median 58 ms, p95 128 ms", "docs/perception_planner.md"),
     Figure(BENCH, "EST median 210, p95 673, max 1,133; RRTConnect median 193, max 398", "docs/perception_planner.md"),

@@ -69,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
         "command": f"cassl study --profile {args.profile} --methods {','.join(methods)} "
                    f"--seeds {','.join(map(str, seeds))} --robots {args.robots}"
                    + ("" if args.graph == "cassl" else f" --graph {args.graph}")
-                   + (f" --engine local --workers {args.workers}" if args.engine == "local" else " --engine graph"),
+                   + f" --engine {args.engine}" + (f" --workers {args.workers}" if args.engine != "graph" else "")
+                   + (f" --ray-address {args.ray_address}" if args.engine == "ray" and args.ray_address else ""),
         "profile": profile.name, "methods": list(methods), "seeds": list(seeds), "commit": commit(),
         "robots": args.robots, "engine": args.engine,
     })

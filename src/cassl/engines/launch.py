@@ -1,4 +1,4 @@
-"""A task on the in-process engine, as `cassl run`, `collect`, `evaluate` and `study --engine local` run it: the
+"""A task on an in-process engine, as `cassl run`, `collect`, `evaluate` and `study --engine local|ray` run it: the
 run folder's identity claimed as for the graph, one new bag of trial records, the workers built with the graph
 file's node parameters (and the profile's policy settings, as the graph's launch sets them), the report at the
 end."""
@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
 from cassl.engines.local import ROBOTS, LocalEngine, TrialBag
+from cassl.engines.ray_cluster import RayEngine
 from cassl.experiment.profile import Profile
 from cassl.launch.experiment import check_run_folder, graph_path, run_graph
 from cassl.launch.graph import load_graph
@@ -38,13 +40,14 @@ def robot_parameters(graph_file: Path) -> tuple[str, dict[str, dict]]:
 
 def run_task(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
     """The orchestrator's task over `run_dir` on the engine `args.engine` picks; the exit code."""
-    if args.engine == "local":
+    if args.engine in ("local", "ray"):
         return run_local(args, profile, run_dir, orchestrator)
     return run_graph(args, profile, run_dir, orchestrator)
 
 
 def run_local(args: argparse.Namespace, profile: Profile, run_dir: Path, orchestrator: dict) -> int:
-    """Run the orchestrator's task over `run_dir` on `args.workers` in-process workers; 0 when it finished."""
+    """Run the orchestrator's task over `run_dir` on in-process workers (`args.workers` here, or a Ray cluster's
+    with --engine ray); 0 when it finished."""
     run_dir = run_dir.resolve()
     target, parameters = robot_parameters(graph_path(args.graph))
     parameters["policy_server"] = {**parameters.get("policy_server", {}), "n_patches": profile.n_patches,
@@ -58,10 +61,16 @@ def run_local(args: argparse.Namespace, profile: Profile, run_dir: Path, orchest
     def say(text: str) -> None:
         print(f"[{args.command}] {text}", flush=True)
 
+    where = (f"the Ray cluster at {args.ray_address}" if args.engine == "ray" and args.ray_address else
+             f"{workers} {'Ray' if args.engine == 'ray' else 'in-process'} worker{'s' if workers > 1 else ''}")
     say(f"profile {profile.name}, task {task.name}, run folder {run_dir}, session {task.session}, bag "
-        f"bags/{path.name}, {workers} in-process worker{'s' if workers > 1 else ''}")
-    bag = TrialBag(path)
-    engine = LocalEngine(target, parameters, workers, bag, say)
+        f"bags/{path.name}, {where}")
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C: KeyboardInterrupt, even when started in the
+    bag = TrialBag(path)                                      # background (which leaves SIGINT ignored)
+    if args.engine == "ray":
+        engine = RayEngine(args.ray_address, target, parameters, workers, bag, say)
+    else:
+        engine = LocalEngine(target, parameters, workers, bag, say)
     try:
         task.run(engine, say)
     except KeyboardInterrupt:

@@ -4,9 +4,11 @@ serialized (CDR, as the graph's recorder receives it) with the traceback of an u
 from __future__ import annotations
 
 import atexit
+import hashlib
 import importlib
 import os
 import sys
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -48,3 +50,21 @@ def run(trial: PlannedTrial, sampling: Sampling, checkpoint: Path | None, sessio
     result = run_grasp_trial(robot, trial, sampling)
     msg = records.trial_message(trial, sampling, result, session, _state["name"], robot.clock())
     return serialize_message(msg), result.error
+
+
+def run_anywhere(target: str, parameters: Mapping[str, dict], trial: PlannedTrial, sampling: Sampling,
+                 model: tuple[str, bytes] | None, session: str) -> tuple[bytes, str]:
+    """`run` in a process that may not have a robot yet, on a machine that may not have the checkpoint's file (a
+    Ray cluster's): the robot built on the first call, the model shipped as its file's name and bytes and
+    written once into this process's folder under that name (so its model id is the file's own)."""
+    if "robot" not in _state:
+        start(target, parameters)
+    checkpoint = None
+    if model is not None:
+        name, data = model
+        folder = Path(tempfile.gettempdir()) / f"cassl-worker-{os.getpid()}" / hashlib.sha256(data).hexdigest()[:16]
+        checkpoint = folder / name
+        if not checkpoint.exists():
+            folder.mkdir(parents=True, exist_ok=True)
+            checkpoint.write_bytes(data)
+    return run(trial, sampling, checkpoint, session)

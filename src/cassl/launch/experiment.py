@@ -30,7 +30,7 @@ VIEW_PORT = 8765
 RELAUNCH_LIMIT = RESPAWN_LIMIT
 view_port = integer(0, 65535, what="a TCP port 0..65535 (0: a free one)")  # a --view argument
 MAX_DEFAULT_ROBOTS = 4  # the default --robots of a simulated graph: one per core, at most this many
-ENGINES = ("graph", "local")  # the node graph, or in-process workers (cassl.engines)
+ENGINES = ("graph", "local", "ray")  # the node graph, in-process workers, a Ray cluster's (cassl.engines)
 
 
 def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -> None:
@@ -55,9 +55,14 @@ def add_graph_arguments(parser: argparse.ArgumentParser, default_run_dir: str) -
     parser.add_argument("--engine", choices=ENGINES, default="graph",
                         help="graph: the node graph (a real robot's way, the default of run, collect and evaluate); "
                              "local: in-process simulated robots without ROS, one worker process per core (the "
-                             "default of study); the same trials either way")
+                             "default of study); ray: the same on a Ray cluster (--ray-address); the same trials "
+                             "whichever engine")
     parser.add_argument("--workers", type=integer(1, 256, what="a worker count 1..256"),
-                        help="in-process workers with --engine local (default: one per core)")
+                        help="workers of --engine local, or the CPUs of the Ray head --engine ray starts when given "
+                             "no --ray-address (default: one per core)")
+    parser.add_argument("--ray-address", metavar="ADDRESS",
+                        help="the Ray cluster of --engine ray (as `ray start` prints it; default: a head of this "
+                             "command's own on 127.0.0.1, stopped at the end)")
     add_split_arguments(parser)
 
 
