@@ -100,6 +100,8 @@ FIGURES = [
            paths(("variants", "paper_batch", "seeds", "1", "evaluation", "rate"),
                  ("variants", "paper_batch", "seeds", "2", "evaluation", "rate")),
            "{p[0]:.1f}-{p[1]:.1f}% with three training seeds"),
+    Figure(README, "2.51x as fast as the graph", ENGINES, paths(("batch", "speedup")),
+           "{v[0]:.2f}x as fast as the graph"),
     # docs/benchmarks.md
     Figure(BENCH, "0.101 s median, 0.143 s p95", TPUT + "sim.json",
            paths(("physics_trial_fast", "median_s"), ("physics_trial_fast", "p95_s")),
