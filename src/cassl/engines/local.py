@@ -11,7 +11,7 @@ from __future__ import annotations
 import multiprocessing
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
@@ -77,17 +77,14 @@ class LocalEngine:
         while todo:
             futures = {self._submit(t, sampling(t)): t.trial_id for t in todo.values()}
             try:
-                pending = set(futures)
-                while pending:
-                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for future in done:
-                        data, error = future.result()
-                        self.bag.write(data)
-                        record = record_from_message(deserialize_message(data, GraspTrial))
-                        del todo[futures[future]]
-                        if error:
-                            self.say(f"trial {record.trial_id}: {error}")
-                        yield record
+                for future in as_completed(futures):  # one waiter a future (wait() would add one a call)
+                    data, error = future.result()
+                    self.bag.write(data)
+                    record = record_from_message(deserialize_message(data, GraspTrial))
+                    del todo[futures[future]]
+                    if error:
+                        self.say(f"trial {record.trial_id}: {error}")
+                    yield record
             except BrokenProcessPool:
                 restarts += 1
                 if restarts > POOL_RESTARTS:
