@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseStamped
-from sensor_msgs.msg import JointState
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
@@ -46,12 +45,11 @@ from cassl_sim.drivers.arm import CANCELED, COLLISION, DONE, TRACKING, ArmDriver
 from cassl_sim.drivers.hand import HandDriver
 from cassl_sim.drivers.head_camera import CameraDriver
 from cassl_sim.drivers.physics import SteppedPhysics
-from cassl_sim.drivers.scene import PLACE, RESET, SceneDriver
+from cassl_sim.drivers.scene import PLACE, RESET, SceneDriver, refusal
 from cassl_sim.world import SimWorld
 
 ARM_CODES = {DONE: answers.ARM_OK, CANCELED: answers.ARM_OK, COLLISION: answers.ARM_COLLISION,
              TRACKING: answers.ARM_OFF_GOAL}  # any other kind of end: ARM_ERROR
-QUOTES = "'\""  # around a KeyError's text
 
 
 def _typed(defaults, values: dict):
@@ -133,7 +131,7 @@ class SimRobot:
         goal = PoseStamped()
         goal.header.frame_id = records.BASE_FRAME
         goal.pose = records.pose(position, quaternion)
-        request = PlanArm.Request(start=self._joint_state(), goal_pose=goal, obstacles=seen.detections,
+        request = PlanArm.Request(start=self.arm.joint_state(), goal_pose=goal, obstacles=seen.detections,
                                   allowed_contacts=[str(seen.target.id)], seed=seed)
         return answers.planned(self.planner.answer(request)[0])
 
@@ -147,9 +145,7 @@ class SimRobot:
         outcome = self.arm.follow(trajectory_msg(trajectory), stop_on_contact=guarded)
         answers.check_motion(ARM_CODES.get(outcome.kind, answers.ARM_ERROR), outcome.message, what, may_stop)
         if guarded:
-            state = outcome.final_state
-            return Moved(np.array([state.position[list(state.name).index(j)] for j in rd.ARM_JOINTS]),
-                         outcome.touched)
+            return Moved(answers.arm_positions(outcome.final_state), outcome.touched)
         return Moved(trajectory.positions[-1])
 
     def close(self, effort: float) -> bool:
@@ -181,12 +177,9 @@ class SimRobot:
         try:
             stamp, ids, placed = self.scene.command(command, list(object_ids), seed, list(poses))
         except (KeyError, ValueError) as exc:
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"placement: {str(exc).strip(QUOTES)}") from None
-        if command != PLACE or object_ids:
-            if ids != list(object_ids):
-                asked, answered = ", ".join(object_ids) or "an empty table", ", ".join(ids)
-                raise TrialFailed(GraspTrial.OUTCOME_ERROR,
-                                  f"placement: asked for {asked}, the answer is for {answered or 'an empty table'}")
+            raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"placement: {refusal(exc)}") from None
+        if command != PLACE or object_ids:  # not the judge's query of what lies there
+            answers.check_placed(list(object_ids), ids)
         return stamp, placed
 
     def _frame(self) -> tuple[np.ndarray, np.ndarray, object]:
@@ -197,11 +190,3 @@ class SimRobot:
         rgb_msg = to_image_msg(frame.rgb, "rgb8", rd.CAMERA_FRAME, stamp)
         depth = depth_metres(to_image_msg(frame.depth, "32FC1", rd.CAMERA_FRAME, stamp))
         return from_image_msg(rgb_msg, "rgb8"), depth, rgb_msg
-
-    def _joint_state(self) -> JointState:
-        with self.lock:
-            names, pos, vel, eff = self.world.joint_states()
-            stamp = time_msg(self.world.time)
-        msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
-        msg.header.stamp = stamp
-        return msg

@@ -91,7 +91,7 @@ class ArmDriver:
             outcome = self._follow(trajectory, stop_on_contact, list(goal_tolerance), report, canceled)
             with self.physics.lock:
                 touched = tuple(self.physics.world.hand_touches())
-            return dataclasses.replace(outcome, final_state=self._joint_state_msg(), touched=touched)
+            return dataclasses.replace(outcome, final_state=self.joint_state(), touched=touched)
 
     def _follow(self, trajectory, stop_on_contact: bool, goal_tolerance: list[float], report: Report | None,
                 canceled_now: Callable[[], bool]) -> ArmOutcome:
@@ -187,7 +187,8 @@ class ArmDriver:
                         "rad/s (timestamps too close)")
         return ""
 
-    def _joint_state_msg(self) -> JointState:
+    def joint_state(self) -> JointState:
+        """The robot's joint state now, stamped with the sim time (its arm, then its hand)."""
         with self.physics.lock:
             names, pos, vel, eff = self.physics.world.joint_states()
             now = self.physics.world.time

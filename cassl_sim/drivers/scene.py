@@ -17,6 +17,11 @@ from cassl_sim.world import TIMESTEP
 PLACE, CLEAR, RESET = SceneCommand.Request.PLACE, SceneCommand.Request.CLEAR, SceneCommand.Request.RESET
 
 
+def refusal(exc: KeyError | ValueError) -> str:
+    """What a refused command says: the exception's text (a KeyError's without its quotes)."""
+    return str(exc).strip("'\"")
+
+
 class SceneDriver:
     """Changes what lies on the table and says where it lies."""
 

@@ -7,7 +7,7 @@ from rclpy.node import Node
 
 from cassl_base.ros_time import time_msg
 from cassl_msgs.srv import SceneCommand
-from cassl_sim.drivers.scene import SceneDriver
+from cassl_sim.drivers.scene import SceneDriver, refusal
 from cassl_sim.handlers.shared_world import SharedWorld
 
 
@@ -24,7 +24,7 @@ class SceneService:
         try:
             stamp, ids, poses = self.driver.command(request.command, request.object_ids, request.seed, request.poses)
         except (KeyError, ValueError) as exc:
-            response.success, response.message = False, str(exc).strip("'\"")
+            response.success, response.message = False, refusal(exc)
             return response
         response.stamp, response.object_ids, response.poses = time_msg(stamp), ids, poses
         response.success, response.message = True, "ok"

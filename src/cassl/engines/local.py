@@ -40,9 +40,11 @@ class TrialBag:
     def path(self) -> Path:
         return self.writer.path
 
-    def write(self, data: bytes) -> None:
+    def record(self, data: bytes) -> TrialRecord:
+        """Write one serialized GraspTrial, flushed; its record."""
         self.writer.write(TRIALS_TOPIC, time.time_ns(), data)
         self.writer.flush()
+        return record_from_message(deserialize_message(data, GraspTrial))
 
     def close(self) -> None:
         self.writer.close()
@@ -79,8 +81,7 @@ class LocalEngine:
             try:
                 for future in as_completed(futures):  # one waiter a future (wait() would add one a call)
                     data, error = future.result()
-                    self.bag.write(data)
-                    record = record_from_message(deserialize_message(data, GraspTrial))
+                    record = self.bag.record(data)
                     del todo[futures[future]]
                     if error:
                         self.say(f"trial {record.trial_id}: {error}")

@@ -14,14 +14,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 
-from rclpy.serialization import deserialize_message
-
 from cassl.engines import worker
 from cassl.engines.local import TrialBag
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
-from cassl_learner.datasets import TrialRecord, record_from_message
-from cassl_msgs.msg import GraspTrial
+from cassl_learner.datasets import TrialRecord
 
 RETRIES = 3  # runs of a task whose worker died, after the first
 
@@ -56,8 +53,7 @@ class RayEngine:
             while pending:
                 done, pending = self.ray.wait(pending, num_returns=1)
                 data, error = self.ray.get(done[0])
-                self.bag.write(data)
-                record = record_from_message(deserialize_message(data, GraspTrial))
+                record = self.bag.record(data)
                 if error:
                     self.say(f"trial {record.trial_id}: {error}")
                 yield record

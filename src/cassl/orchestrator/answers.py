@@ -1,11 +1,13 @@
 """What a robot's interfaces answer, in the trial's terms (ROS-free: messages pass through as data), shared by the
 graph's clients and the in-process robot: the policy's request and answer, the planner's answer as a trajectory
-or a failed trial, how an arm motion ended as an outcome, a finger stopped on something, the scene judge."""
+or a failed trial, the placement step's objects, how an arm motion ended as an outcome, a finger stopped on
+something, the scene judge."""
 
 from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import Pose
+from sensor_msgs.msg import JointState
 
 from cassl.experiment.plan import PlannedTrial
 from cassl.experiment.steps import Sampling
@@ -49,6 +51,19 @@ def planned(response: PlanArm.Response) -> Trajectory:
         raise TrialFailed(PLAN_OUTCOMES.get(response.result, GraspTrial.OUTCOME_ERROR),
                           f"planning the pre-grasp: {response.message}")
     return trajectory_of(response.trajectory)
+
+
+def arm_positions(state: JointState) -> np.ndarray:
+    """The 7 arm joints of a joint state, in ARM_JOINTS order."""
+    names = list(state.name)
+    return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
+
+
+def check_placed(asked: list[str], answered: list[str]) -> None:
+    """The placement step's answer must be for the objects asked for (none: an empty table)."""
+    if list(answered) != list(asked):
+        raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"placement: asked for {', '.join(asked) or 'an empty table'}, "
+                                                    f"the answer is for {', '.join(answered) or 'an empty table'}")
 
 
 def check_motion(code: str, message: str, what: str, may_stop: bool) -> None:

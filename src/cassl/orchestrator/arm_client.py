@@ -7,19 +7,25 @@ from __future__ import annotations
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from cassl.orchestrator import records
-from cassl.orchestrator.answers import ARM_COLLISION, ARM_ERROR, ARM_OFF_GOAL, ARM_OK, check_motion, planned
+from cassl.orchestrator.answers import (
+    ARM_COLLISION,
+    ARM_ERROR,
+    ARM_OFF_GOAL,
+    ARM_OK,
+    arm_positions,
+    check_motion,
+    planned,
+)
 from cassl.orchestrator.calls import Caller, SafeActionClient
 from cassl.orchestrator.failures import Rejected, TrialFailed
 from cassl.orchestrator.hand_client import HandClient
 from cassl.orchestrator.trial import Moved, Seen
-from cassl_base import description as rd
 from cassl_msgs.action import ExecuteTrajectory
 from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import PlanArm
@@ -31,12 +37,6 @@ ARM_ERRORS = {_FJT.SUCCESSFUL: ARM_OK, _FJT.PATH_TOLERANCE_VIOLATED: ARM_COLLISI
               _FJT.GOAL_TOLERANCE_VIOLATED: ARM_OFF_GOAL}  # any other FollowJointTrajectory code: ARM_ERROR
 GUARDED_ERRORS = {ExecuteTrajectory.Goal.ERROR_NONE: ARM_OK, ExecuteTrajectory.Goal.ERROR_COLLISION: ARM_COLLISION,
                   ExecuteTrajectory.Goal.ERROR_TRACKING: ARM_OFF_GOAL}
-
-
-def arm_positions(state: JointState) -> np.ndarray:
-    """The 7 arm joints of a joint state, in ARM_JOINTS order."""
-    names = list(state.name)
-    return np.array([state.position[names.index(j)] for j in rd.ARM_JOINTS])
 
 
 class ArmClient:

@@ -22,7 +22,8 @@ import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
-from cassl.orchestrator.arm_client import ArmClient, arm_positions
+from cassl.orchestrator.answers import arm_positions
+from cassl.orchestrator.arm_client import ArmClient
 from cassl.orchestrator.calls import Caller
 from cassl.orchestrator.failures import NodeTimeout
 from cassl.orchestrator.hand_client import HandClient

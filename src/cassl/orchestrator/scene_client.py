@@ -9,6 +9,7 @@ from geometry_msgs.msg import Pose
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
+from cassl.orchestrator.answers import check_placed
 from cassl.orchestrator.calls import Caller
 from cassl.orchestrator.failures import TrialFailed
 from cassl.orchestrator.sensors import Sensors
@@ -65,10 +66,7 @@ class SceneClient:
         response = self.calls.service(self.placement, request, self.placement_timeout)
         if not response.success:
             raise TrialFailed(GraspTrial.OUTCOME_ERROR, f"placement: {response.message}")
-        if list(response.object_ids) != list(request.object_ids):
-            asked, answered = ", ".join(request.object_ids) or "an empty table", ", ".join(response.object_ids)
-            raise TrialFailed(GraspTrial.OUTCOME_ERROR,
-                              f"placement: asked for {asked}, the answer is for {answered or 'an empty table'}")
+        check_placed(list(request.object_ids), list(response.object_ids))
         return response
 
     def perceive(self, after: float) -> Seen:
