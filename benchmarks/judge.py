@@ -1,13 +1,10 @@
-"""The judge without a simulator (cassl_base.judge) against the sim's truth: quasi-random grasps of every
-catalogue object in the sim (ROS-free, the sim's own fast trial), and for each one that reached the lift the
-judge's verdict from what a real robot senses (the fingers sim_world's hand status calls stopped on something,
-Gripper.stopped_on_something; the head camera's depth on the object's mask before and after) against two
-truths: the graph's (the object rose by half the lift when it looks) and the sim's own trial's (a finger
-still touches the object and it is off the table by half the lift; it differs on objects slipping out as
-the judge looks). Each grasp is judged twice: with perception's own mask of the object, and with the mask
-the orchestrator's `sensed` judge uses (the detection box's pixels standing above the table,
-cassl_base.judge.object_mask). Prints JSON: per mask, the confusion matrix, the agreement with its Wilson
-95% interval and the disagreeing trials against each truth.
+"""The judge without a simulator (cassl_base.judge) against the sim's truth, on the same grasps: quasi-random
+trials of the one trial (benchmarks/grasps.py over cassl/Grasp-v0) of every catalogue split's objects in turn, and
+for each grasp that reached the lift both verdicts: the `sensed` judge's from what a real robot senses (the
+fingers the hand's status calls stopped on something; the head camera's depth on the object's place, the
+detection box's pixels standing above the table, before the grasp and after the lift: the orchestrator's
+SensedJudge) and the `scene` judge's, the truth (the object rose by half the lift: what the trial records).
+Prints JSON: the confusion matrix, the agreement with its Wilson 95% interval and the disagreeing trials.
 
 Usage: python benchmarks/judge.py [--trials 300] [--seed 0]
 """
@@ -19,34 +16,43 @@ import os
 import sys
 import time
 
-import numpy as np
-
 # pybullet's C code prints on stdout: send fd 1 to stderr until the JSON is printed
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
-from cassl.perception.pipeline import Perception  # noqa: E402
+from grasps import quasi_random  # noqa: E402
+
+from cassl.experiment.objects import object_splits  # noqa: E402
+from cassl.orchestrator import answers  # noqa: E402
 from cassl.report.stats import wilson_interval  # noqa: E402
 from cassl_base.camera import Camera  # noqa: E402
 from cassl_base.judge import judge, moved_share, object_mask  # noqa: E402
-from cassl_base.motion import LIFT_HEIGHT  # noqa: E402
-from cassl_sim import calibration, objects, trial  # noqa: E402
-from cassl_sim.world import SimWorld  # noqa: E402
-
-BACKGROUND_FRAMES = 5
+from cassl_sim.gym_env import GraspEnv  # noqa: E402
+from cassl_sim.robot import SimRobot  # noqa: E402
 
 
-def _perception(world: SimWorld, rng: np.random.Generator) -> Perception:
-    """Perception with the empty table learned, as the graph's perception node learns it."""
-    i = world.intrinsics
-    position, rotation = world.camera_pose()
-    perception = Perception(Camera(i.fx, i.fy, i.cx, i.cy, position, rotation), BACKGROUND_FRAMES)
-    world.clear_objects()
-    world.reset_robot()
-    for _ in range(BACKGROUND_FRAMES):
-        frame = world.render(rng=rng)
-        perception.learn(frame.rgb, frame.depth)
-    return perception
+class BothJudges:
+    """The in-process robot answering the trial's judge with the scene's truth, the sensed verdict kept beside it."""
+
+    def __init__(self, robot: SimRobot) -> None:
+        self.robot, self.verdict = robot, None
+
+    def __getattr__(self, name: str):
+        return getattr(self.robot, name)
+
+    def held(self, placed, seen) -> tuple[bool, str]:
+        truth, detail = self.robot.held(placed, seen)
+        depth_after = self.robot.frame()[1]
+        with self.robot.lock:
+            fingers = answers.fingers_closing_on_something(self.robot.hand.status())
+        intr, position, rotation = self.robot.camera()
+        camera = Camera(intr.fx, intr.fy, intr.cx, intr.cy, position, rotation)
+        obj, box = seen.target, seen.target.bbox
+        mask = object_mask(seen.depth, (box.x_offset, box.y_offset, box.width, box.height), camera, obj.table_height)
+        sensed = judge(fingers, moved_share(mask, seen.depth, depth_after))
+        self.verdict = {"judge": sensed.success, "detail": sensed.detail, "truth": truth,
+                        "camera_decided": sensed.fingers >= 1 and not sensed.success}
+        return truth, detail
 
 
 def main() -> None:
@@ -54,65 +60,42 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=300, help="grasps attempted")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    world = SimWorld(seed=args.seed)
-    rng = np.random.default_rng(args.seed)
-    ids = [i for split in objects.splits().values() for i in split]
+    splits = object_splits()
+    ids = [i for split in ("train", "set_a", "set_b", "set_c") for i in splits[split]]
+    env = GraspEnv(split="train", use_egl=True)
+    robot = env.robot = BothJudges(env.robot)
     counts = {"judged": 0, "not_lifted": 0, "no_detection": 0}
-    verdicts: list[dict] = []  # with perception's mask
-    box_verdicts: list[dict] = []  # with the orchestrator's (the box above the table)
+    verdicts: list[dict] = []
     t0 = time.perf_counter()
-    try:
-        perception = _perception(world, rng)
-        for k, c in enumerate(calibration.sobol_controls(args.trials, args.seed)):
-            world.clear_objects()
-            world.reset_robot()
-            object_id = ids[k % len(ids)]
-            placed = world.place(objects.get(object_id))
-            z0 = world.object_pose(placed)[0][2]
-            before = world.render(rng=rng)
-            detections = perception.process(before.rgb, before.depth)
-            if not detections:
-                counts["no_detection"] += 1
-                continue
-            detection = max(detections, key=lambda d: d.mask_area)
-            box_mask = object_mask(before.depth, detection.bbox, perception.camera, detection.table_height)
-            result = calibration.controls_trial(world, placed, c, rng)
-            if result.outcome not in (trial.SUCCESS, trial.SLIPPED):  # the graph decides these before the lift
-                counts["not_lifted"] += 1
-                continue
-            after = world.render(rng=rng)
-            fingers = len(world.gripper.stopped_on_something())
-            rise = float(world.object_pose(placed)[0][2] - z0)
+    for grasp in quasi_random(env, args.trials, ids[::max(1, len(ids) // args.trials)], args.seed):
+        if grasp.outcome == "no_detection":
+            counts["no_detection"] += 1
+        elif robot.verdict is None:  # decided before the lift
+            counts["not_lifted"] += 1
+        else:
             counts["judged"] += 1
-            for mask, kept in ((detection.mask, verdicts), (box_mask, box_verdicts)):
-                verdict = judge(fingers, moved_share(mask, before.depth, after.depth))
-                kept.append({"trial": k, "object": object_id, "judge": verdict.success, "detail": verdict.detail,
-                             "camera_decided": verdict.fingers >= 1 and not verdict.success,
-                             "rise_m": round(rise, 4), "graph_truth": rise >= LIFT_HEIGHT / 2,
-                             "sim_truth": result.success})
-    finally:
-        world.close()
-    out = {"trials": args.trials, "seed": args.seed, **counts, "goal": 0.98,
-           **{name: {"camera_decided": sum(v["camera_decided"] for v in kept),  # a finger on something, object stayed
-                     "against_graph_truth": _agreement(kept, "graph_truth"),
-                     "against_sim_truth": _agreement(kept, "sim_truth")}
-              for name, kept in (("perception_mask", verdicts), ("box_mask", box_verdicts))},
-           "renderer": "egl" if world.egl else "tiny", "wall_s": round(time.perf_counter() - t0, 1)}
+            verdicts.append({"trial": grasp.index, "object": grasp.object_id, **robot.verdict})
+        robot.verdict = None
+    renderer = "egl" if robot.world.egl else "tiny"
+    env.close()
+    out = {"trial": "the one trial (cassl/Grasp-v0)", "trials": args.trials, "seed": args.seed, **counts,
+           "goal": 0.98, "camera_decided": sum(v["camera_decided"] for v in verdicts),
+           "against_truth": _agreement(verdicts), "renderer": renderer, "wall_s": round(time.perf_counter() - t0, 1)}
     sys.stdout.flush()
-    os.dup2(_STDOUT, 1)
-    print(json.dumps(out, indent=2))
+    os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())
+    os._exit(0)  # it built planners (cassl_sim.gym_env)
 
 
-def _agreement(verdicts: list[dict], truth: str) -> dict:
+def _agreement(verdicts: list[dict]) -> dict:
     """Confusion matrix, agreement with its Wilson 95% interval, and the disagreeing trials."""
     confusion = {"true_success": 0, "false_success": 0, "false_failure": 0, "true_failure": 0}
     for v in verdicts:
-        confusion[("true_" if v["judge"] == v[truth] else "false_") + ("success" if v["judge"] else "failure")] += 1
+        confusion[("true_" if v["judge"] == v["truth"] else "false_") + ("success" if v["judge"] else "failure")] += 1
     agree, n = confusion["true_success"] + confusion["true_failure"], len(verdicts)
     return {"confusion": confusion, "agreement": agree / n if n else None,
             "wilson95": list(wilson_interval(agree, n)) if n else None,
-            "disagreements": [{k: v[k] for k in ("trial", "object", "judge", "detail", "rise_m")}
-                              for v in verdicts if v["judge"] != v[truth]]}
+            "disagreements": [{k: v[k] for k in ("trial", "object", "judge", "detail")}
+                              for v in verdicts if v["judge"] != v["truth"]]}
 
 
 if __name__ == "__main__":

@@ -1,12 +1,13 @@
-"""What a coarser physics step would cost: the sim's own quasi-random trials at the sim's step (1/240 s) and at
-coarser ones, on the same design rows, objects and patch draws, printed as JSON.
+"""What a coarser physics step would cost: quasi-random trials of the one trial (benchmarks/grasps.py over
+cassl/Grasp-v0) at the sim's step (1/240 s) and at coarser ones, on the same controls, objects, placements and
+patch draws, printed as JSON.
 
-Physics is the largest part of sim_world's CPU (benchmarks/profile_nodes.py), and its cost is a count of
-steps. This asks, before anything in the sim changes, whether the outcomes would: each setting runs in its
-own process (the step is set where the world and the trial read it, `cassl_sim.world.TIMESTEP` and
-`cassl_sim.trial.TIMESTEP`), the trials of cassl_sim.calibration.controls_trial in fast mode; per setting the
-success rate with its Wilson 95% interval, the outcomes, the CPU time per trial; per coarser setting the paired
-comparison with the sim's step (agreement, the trials only one of them grasped, exact McNemar p).
+Physics is the largest part of a trial's CPU (benchmarks/profile_nodes.py), and its cost is a count of steps.
+This asks, before anything in the sim changes, whether the outcomes would: each setting runs in its own process
+(the step is set in cassl_sim.world and in every sim module that reads it); per setting the success rate with its
+Wilson 95% interval, the outcomes, the CPU time per trial (reset, placement, perception and grasp); per coarser
+setting the paired comparison with the sim's step (agreement, the trials only one of them grasped, exact McNemar
+p).
 
 Usage: python benchmarks/physics_step.py [--trials 400] [--rates 240,120,180] [--split set_a] [--seed 0]
 """
@@ -17,7 +18,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 from collections import Counter
 
 # pybullet's C code prints on stdout: send fd 1 to stderr until the JSON is printed
@@ -27,32 +27,27 @@ os.dup2(2, 1)
 import numpy as np  # noqa: E402
 
 from cassl.report.stats import mcnemar_exact, rate_with_interval  # noqa: E402
-from cassl_sim.trial import SUCCESS  # noqa: E402
+
+SUCCESS = "success"
 
 
 def run_setting(rate: int, trials: int, split: str, seed: int) -> dict:
     """The trials at a step of 1/rate s, in this process (called in a child per setting)."""
-    import cassl_sim.trial as trial_module
+    from grasps import quasi_random
+
     import cassl_sim.world as world_module
+    from cassl_sim.gym_env import GraspEnv
 
-    world_module.TIMESTEP = trial_module.TIMESTEP = 1.0 / rate
-    from cassl_sim import calibration, objects
-    from cassl_sim.world import SimWorld
-
-    world = SimWorld(seed=seed, use_egl=False, include_head=False)
-    rng = np.random.default_rng(seed)
-    ids = objects.splits()[split]
+    for name, module in list(sys.modules.items()):  # every sim module that bound the world's step
+        if name.startswith("cassl_sim") and hasattr(module, "TIMESTEP"):
+            module.TIMESTEP = 1.0 / rate
+    assert world_module.TIMESTEP == 1.0 / rate
+    env = GraspEnv(split=split, use_egl=False)
     outcomes, cpu = [], []
-    try:
-        for k, c in enumerate(calibration.sobol_controls(trials, seed)):
-            world.clear_objects()
-            world.reset_robot()
-            placed = world.place(objects.get(ids[k % len(ids)]))
-            t0 = time.process_time()
-            outcomes.append(calibration.controls_trial(world, placed, c, rng, fast=True).outcome)
-            cpu.append(time.process_time() - t0)
-    finally:
-        world.close()
+    for grasp in quasi_random(env, trials, env.objects, seed):
+        outcomes.append(grasp.outcome)
+        cpu.append(grasp.cpu_s)
+    env.close()
     return {"outcomes": outcomes, "cpu_s": cpu}
 
 
@@ -86,7 +81,7 @@ def main() -> None:
     if args.child:
         result = run_setting(args.child, args.trials, args.split, args.seed)
         os.write(_STDOUT, json.dumps(result).encode())
-        return
+        os._exit(0)  # it built planners (cassl_sim.gym_env)
     rates = [int(r) for r in args.rates.split(",")]
     runs = {}
     for rate in rates:
@@ -95,7 +90,8 @@ def main() -> None:
                                check=True)
         runs[rate] = json.loads(child.stdout)
     base = rates[0]
-    out = {"trials": args.trials, "split": args.split, "seed": args.seed, "machine": {"cpus": os.cpu_count()},
+    out = {"trial": "the one trial (cassl/Grasp-v0)", "trials": args.trials, "split": args.split, "seed": args.seed,
+           "machine": {"cpus": os.cpu_count()},
            "settings": {f"{r}_hz": summary(r, runs[r]) for r in rates},
            "paired_with_base": {f"{r}_hz": paired(runs[base]["outcomes"], runs[r]["outcomes"]) for r in rates[1:]}}
     os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())

@@ -1,6 +1,7 @@
-"""Sim benchmark: physics-only trial time, 640x480 RGB-D render time, trial time with the arm moved from home,
-the free-space move home -> pre-grasp kinematic (what sim_world's `kinematic_free_space` does) against the same
-path in dynamics, and the quasi-random success rate, printed as JSON.
+"""Sim benchmark: the one trial's time in one process (cassl/Grasp-v0: reset, placement, perception, plan and
+grasp), 640x480 RGB-D render time, the free-space move home -> pre-grasp kinematic (what sim_world's
+`kinematic_free_space` does) against the same path in dynamics, and the quasi-random success rate
+(benchmarks/grasps.py), printed as JSON.
 
 Usage: python benchmarks/sim.py [--trials 200] [--split set_a] [--seed 0]
 """
@@ -12,6 +13,7 @@ import os
 import platform
 import sys
 import time
+from collections import Counter
 
 import numpy as np
 
@@ -19,24 +21,33 @@ import numpy as np
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
+from grasps import quasi_random, sobol_controls  # noqa: E402
+
 from cassl_base import description as rd  # noqa: E402
 from cassl_base import grasp_pose  # noqa: E402
-from cassl_sim import calibration, objects  # noqa: E402
+from cassl_sim import camera, objects  # noqa: E402
+from cassl_sim.gym_env import GraspEnv  # noqa: E402
 from cassl_sim.world import JointPath, SimWorld  # noqa: E402
 
 
 def render_times(use_egl: bool, frames: int) -> dict:
+    """A new scene's frame (the clean render and its noise) and a still scene's (one render shared by its frames:
+    the noise alone)."""
     world = SimWorld(seed=0, use_egl=use_egl)
     try:
         world.place(objects.get(objects.splits()["set_a"][0]))
         world.render()  # first frame builds the GL state
-        times = []
+        fresh, still = [], []
         for _ in range(frames):
             t0 = time.perf_counter()
+            pos, rot = world.camera_pose()
+            camera.with_noise(camera.render_clean(world.pb, pos, rot, world.intrinsics, world.renderer), world.rng)
+            fresh.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
             world.render()
-            times.append(time.perf_counter() - t0)
-        return {"renderer": "egl" if world.egl else "tiny", "median_s": float(np.median(times)),
-                "p95_s": float(np.percentile(times, 95))}
+            still.append(time.perf_counter() - t0)
+        return {"renderer": "egl" if world.egl else "tiny", "median_s": float(np.median(fresh)),
+                "p95_s": float(np.percentile(fresh, 95)), "still_scene_median_s": float(np.median(still))}
     finally:
         world.close()
 
@@ -47,13 +58,13 @@ def transit_times(n: int, seed: int) -> dict:
     world = SimWorld(seed=seed, use_egl=False)
     kinematic, dynamic, rng = [], [], np.random.default_rng(seed)
     try:
-        for k, c in enumerate(calibration.sobol_controls(n, seed)):
+        for k, (theta, alpha, beta, height, _, _) in enumerate(sobol_controls(n, seed)):
             world.clear_objects()
             world.reset_robot()
             placed = world.place(objects.get(objects.splits()["set_a"][k % 10]))
             lo, hi = world.object_bounds(placed)
             pos, quat = grasp_pose.grasp_pose(float(rng.uniform(lo[0], hi[0])), float(rng.uniform(lo[1], hi[1])),
-                                              hi[2], lo[2], c.height, c.alpha, c.beta, c.theta)
+                                              hi[2], lo[2], height, alpha, beta, theta)
             q_pre = world.ik(pos - grasp_pose.approach_axis(quat) * grasp_pose.PRE_GRASP_DISTANCE, quat)
             if q_pre is None:
                 continue
@@ -74,28 +85,39 @@ def transit_times(n: int, seed: int) -> dict:
             "dynamic_p95_s": float(np.percentile(dynamic, 95))}
 
 
+def trials(n: int, split: str, seed: int) -> dict:
+    """n quasi-random trials of the one trial: the whole trial's wall and CPU seconds, the success rate."""
+    env = GraspEnv(split=split, use_egl=True)
+    renderer = "egl" if env.robot.world.egl else "tiny"
+    grasps = list(quasi_random(env, n, env.objects, seed))
+    env.close()
+    wall, cpu = [g.wall_s for g in grasps], [g.cpu_s for g in grasps]
+    outcomes = Counter(g.outcome for g in grasps)
+    return {"trials": n, "renderer": renderer, "median_s": float(np.median(wall)),
+            "p95_s": float(np.percentile(wall, 95)), "cpu_median_s": float(np.median(cpu)),
+            "success_rate": outcomes["success"] / n, "outcomes": dict(sorted(outcomes.items()))}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trials", type=int, default=200)
-    parser.add_argument("--arm-trials", type=int, default=20)
+    parser.add_argument("--paths", type=int, default=40, help="free-space paths timed kinematic and dynamic")
     parser.add_argument("--split", default="set_a")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    fast = calibration.run_batch(args.trials, args.split, args.seed, fast=True)
-    arm = calibration.run_batch(args.arm_trials, args.split, args.seed, fast=False)
+    batch = trials(args.trials, args.split, args.seed)
     out = {
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
-        "physics_trial_fast": {"median_s": fast["trial_time_median_s"], "p95_s": fast["trial_time_p95_s"],
-                               "trials": args.trials},
-        "trial_with_arm_from_home": {"median_s": arm["trial_time_median_s"], "p95_s": arm["trial_time_p95_s"],
-                                     "trials": args.arm_trials, "success_rate": arm["success_rate"]},
-        "transit_home_to_pre_grasp": transit_times(args.arm_trials * 2, args.seed),
+        "one_trial": {k: batch[k] for k in ("trials", "renderer", "median_s", "p95_s", "cpu_median_s")},
+        "transit_home_to_pre_grasp": transit_times(args.paths, args.seed),
         "render_640x480": render_times(True, 20),
         "render_640x480_tiny": render_times(False, 5),
-        "quasi_random": {k: fast[k] for k in ("split", "seed", "trials", "success_rate", "outcomes")},
+        "quasi_random": {"split": args.split, "seed": args.seed,
+                         **{k: batch[k] for k in ("trials", "success_rate", "outcomes")}},
     }
     sys.stdout.flush()
     os.write(_STDOUT, (json.dumps(out, indent=2) + "\n").encode())
+    os._exit(0)  # it built planners (cassl_sim.gym_env)
 
 
 if __name__ == "__main__":

@@ -2,20 +2,22 @@
 
     python benchmarks/theta_sweep.py [--placements 6] [--others 3] [--thetas 16] [--seed 0] [--min-elongation 1.3]
 
-The learner's theta should follow an elongated object only if the physics rewards it. Here no learner and no
-camera are involved: each novel object (Sets B and C) is placed on the table as the evaluation places it (random
-tilt, falling to a stable rest), its resting footprint's long axis and elongation (square root of the ratio of the
-second moments of its hull points in x, y) are measured, and objects at least `--min-elongation` long are swept.
-For each placement and each setting of the other five controls, the same grasp at the footprint's centre is tried
-with `--thetas` closing directions evenly spaced around the long axis (the object put back in the same resting pose
-before each trial, fast mode as the calibration batch). The other controls are, in turn, the ablation batch's
-modal greedy vector (MODAL_BINS, paper_batch's M0) and `--others` quasi-random (Sobol) vectors per placement.
+The learner's theta should follow an elongated object only if the physics rewards it. No learner is involved:
+each novel object (Sets B and C) is placed on the table as the evaluation places it (random tilt, falling to a
+stable rest; cassl/Grasp-v0's seeded placement), its resting footprint's long axis and elongation (square root of
+the ratio of the second moments of its hull points in x, y: the sim's truth, for grouping) are measured, and
+objects at least `--min-elongation` long are swept. For each placement and each setting of the other five
+controls, the same grasp of the one trial at the detection box's centre is tried with `--thetas` closing
+directions evenly spaced around the long axis (the object placed again with the same seed, so in the same resting
+pose, before each trial). The other controls are, in turn, the ablation batch's modal greedy vector (MODAL_BINS,
+paper_batch's M0) and `--others` quasi-random (Sobol) vectors per placement.
 
 Reported: success by the axial angle between the closing direction and the long axis (0: along, 90: across), per
 elongation class, with Wilson intervals; within each sweep, across (67.5-90 degrees) against along (0-22.5), paired
 by (placement, other controls), exact McNemar; and how many sweeps succeed at some theta but not at all (where
 choosing theta from the image could pay). Each sweep's outcomes are listed as one letter per direction (s success,
-m missed, l slipped, c collision, u unreachable), the k-th at 360 k / thetas degrees from the long axis.
+m missed, l slipped, c collision, u unreachable, p plan failed, n not detected, e error), the k-th at 360 k /
+thetas degrees from the long axis.
 """
 from __future__ import annotations
 
@@ -34,16 +36,18 @@ from scipy.stats import binomtest
 _STDOUT = os.dup(1)
 os.dup2(2, 1)
 
+from grasps import sobol_controls  # noqa: E402
+
 from cassl.report.stats import rate_with_interval  # noqa: E402
-from cassl_base import grasp_pose  # noqa: E402
-from cassl_base.workcell import TABLE_HEIGHT  # noqa: E402
 from cassl_learner.controls import bins_to_values  # noqa: E402
-from cassl_sim import calibration, objects, trial  # noqa: E402
+from cassl_sim import objects  # noqa: E402
+from cassl_sim.gym_env import GraspEnv, NotDetected  # noqa: E402
 from cassl_sim.world import SimWorld  # noqa: E402
 
 MODAL_BINS = (9, 4, 5, 2, 0, 12)  # docs/results/ablation: paper_batch seed 0's modal greedy vector
 ELONGATION_CLASSES = ((1.3, 1.6), (1.6, math.inf))
-LETTERS = {trial.SUCCESS: "s", trial.MISSED: "m", trial.SLIPPED: "l", trial.COLLISION: "c", trial.UNREACHABLE: "u"}
+LETTERS = {"success": "s", "missed": "m", "slipped": "l", "collision": "c", "unreachable": "u", "plan_failed": "p",
+           "no_detection": "n", "error": "e"}
 ALONG, ACROSS = 22.5, 67.5  # degrees: axial distance at most ALONG is along, at least ACROSS across
 
 
@@ -64,21 +68,30 @@ def axial_distance_deg(closing: float, axis: float) -> float:
     return min(d, 180.0 - d)
 
 
-def sweep(world: SimWorld, spec, pose, centre, axis: float, others: np.ndarray, thetas: int) -> list[dict]:
-    """One trial per closing direction around `axis`, the object put back in `pose` before each."""
+def place(env: GraspEnv, object_id: str, placement: int) -> dict | None:
+    """The object placed with the placement's seed: the observation (None: not detected)."""
+    try:
+        return env.reset(seed=0, options={"object_id": object_id, "placement": placement})[0]
+    except NotDetected:
+        return None
+
+
+def sweep(env: GraspEnv, object_id: str, placement: int, axis: float, others: np.ndarray, thetas: int) -> list[dict]:
+    """One trial per closing direction around `axis`, the object placed again in the same resting pose before
+    each, grasped at the detection box's centre."""
     out = []
     for k in range(thetas):
         closing = axis + 2 * math.pi * k / thetas
         theta = math.remainder(math.pi / 2 - closing, 2 * math.pi)  # closing yaw = pi/2 - theta (grasp_pose)
-        world.clear_objects()
-        world.reset_robot()
-        placed = world.place(spec, x=float(centre[0]), y=float(centre[1]), orientation=pose[1])
-        lo, hi = world.object_bounds(placed)
-        alpha, beta, height, mode, force = others
-        pos, quat = grasp_pose.grasp_pose(float(centre[0]), float(centre[1]), hi[2], TABLE_HEIGHT, height, alpha,
-                                          beta, theta)
-        r = trial.run_trial(world, placed, pos, quat, int(mode), float(force), fast=True)
-        out.append({"axial_deg": round(axial_distance_deg(closing, axis), 1), "outcome": r.outcome})
+        obs = place(env, object_id, placement)
+        if obs is None:
+            outcome = "no_detection"
+        else:
+            x, y, w, h = obs["box"]
+            action = {"patch": np.array([x + w / 2, y + h / 2], np.float32),
+                      "controls": np.array([theta, *others], np.float32)}
+            outcome = env.step(action)[4]["outcome"]
+        out.append({"axial_deg": round(axial_distance_deg(closing, axis), 1), "outcome": outcome})
     return out
 
 
@@ -129,40 +142,40 @@ def main() -> None:
     parser.add_argument("--min-elongation", type=float, default=1.3, help="footprints swept (default 1.3)")
     args = parser.parse_args()
     t0 = time.perf_counter()
-    world = SimWorld(seed=args.seed, use_egl=False, include_head=False)
+    env = GraspEnv(split="B", use_egl=False)
     modal = bins_to_values(np.array(MODAL_BINS))[1:]
-    design = calibration.sobol_controls(64, args.seed)
+    design = sobol_controls(64, args.seed)[:, 1:]
+    rng = np.random.default_rng(args.seed)
     sweeps, measured, d = [], [], 0
-    try:
-        for object_id in objects.splits()["set_b"] + objects.splits()["set_c"]:
-            spec = objects.get(object_id)
-            for p in range(args.placements):
-                world.clear_objects()
-                world.reset_robot()
-                placed = world.place(spec)
-                pose = world.object_pose(placed)
-                axis, elongation, centre = footprint(world, placed)
-                measured.append({"object": object_id, "placement": p, "elongation": round(elongation, 3)})
-                if elongation < args.min_elongation:
-                    continue
-                vectors = [("modal", modal)]
-                for _ in range(args.others):
-                    c = design[d % len(design)]
-                    d += 1
-                    vectors.append(("sobol", np.array([c.alpha, c.beta, c.height, c.mode, c.force])))
-                for kind, others in vectors:
-                    sweeps.append({"object": object_id, "placement": p, "elongation": round(elongation, 3),
-                                   "others": kind, "controls": [round(float(v), 4) for v in others],
-                                   "trials": sweep(world, spec, pose, centre, axis, others, args.thetas)})
-    finally:
-        world.close()
-    out = {"args": vars(args), "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
+    for object_id in objects.splits()["set_b"] + objects.splits()["set_c"]:
+        for p in range(args.placements):
+            placement = int(rng.integers(2 ** 31))
+            if place(env, object_id, placement) is None:
+                measured.append({"object": object_id, "placement": p, "detected": False})
+                continue
+            world = env.robot.world
+            axis, elongation, _ = footprint(world, next(iter(world.objects.values())))
+            measured.append({"object": object_id, "placement": p, "elongation": round(elongation, 3)})
+            if elongation < args.min_elongation:
+                continue
+            vectors = [("modal", modal)]
+            for _ in range(args.others):
+                vectors.append(("sobol", design[d % len(design)]))
+                d += 1
+            for kind, others in vectors:
+                sweeps.append({"object": object_id, "placement": p, "elongation": round(elongation, 3),
+                               "others": kind, "controls": [round(float(v), 4) for v in others],
+                               "trials": sweep(env, object_id, placement, axis, others, args.thetas)})
+    env.close()
+    out = {"trial": "the one trial (cassl/Grasp-v0)", "args": vars(args),
+           "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
            "wall_s": round(time.perf_counter() - t0, 1), "placements_measured": measured,
            "modal_others": summarise([s for s in sweeps if s["others"] == "modal"]),
            "sobol_others": summarise([s for s in sweeps if s["others"] == "sobol"]),
            "sweeps": [compact(s) for s in sweeps]}
     sys.stdout.flush()
     os.write(_STDOUT, (json.dumps(out, indent=1) + "\n").encode())
+    os._exit(0)  # it built planners (cassl_sim.gym_env)
 
 
 if __name__ == "__main__":

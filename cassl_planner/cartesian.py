@@ -14,7 +14,7 @@ from cassl_planner.joint_trajectory import Trajectory
 
 LINE_STEPS = 6  # IK waypoints along the approach and the lift
 JOINT_SPEED_SHARE = 0.9  # of each joint's velocity limit, at most, on the straight lines
-SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists (as cassl_sim.trial)
+SHOULDER_LIFT = 0.3  # rad the shoulder rises when no straight lift exists
 
 
 def timed_line(ik: ArmIK, waypoints: np.ndarray, speed: float) -> Trajectory:
@@ -52,7 +52,7 @@ def back_off(ik: ArmIK, q_now: np.ndarray, poses: GraspPoses) -> Trajectory | No
 
 def lift(ik: ArmIK, q_now: np.ndarray) -> Trajectory:
     """Straight up LIFT_HEIGHT from q_now, else up by the shoulder (SHOULDER_LIFT); then HOLD_TIME still at
-    the top (as cassl_sim.trial), so a judge can look as soon as it ends."""
+    the top, so a judge can look as soon as it ends."""
     q_now = np.asarray(q_now, dtype=float)
     waypoints = tcp_line(ik, q_now, np.array([0.0, 0.0, LIFT_HEIGHT]), LINE_STEPS)
     if waypoints is None:

@@ -6,10 +6,10 @@ is one grasp, so anyone's learning code can drive the simulated robot without th
     obs, info = env.reset(seed=0)      # an object of the split placed, seen and detected
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
-`reset(seed)` draws an object of the split and a placement seed, clears the table, places the object and returns
-the head camera's RGB-D frame (depth in metres, 0 where the sensor reads nothing) and the detection's box
-[x, y, w, h]; `step(action)` grasps at the action's patch centre (full-image pixels) with its six controls
-(Table I: theta, alpha, beta, height, mode, force) through the project's one trial
+`reset(seed)` draws an object of the split and a placement seed (or takes them from `options`), clears the table,
+places the object and returns the head camera's RGB-D frame (depth in metres, 0 where the sensor reads nothing)
+and the detection's box [x, y, w, h]; `step(action)` grasps at the action's patch centre (full-image pixels) with
+its six controls (Table I: theta, alpha, beta, height, mode, force) through the project's one trial
 (cassl.orchestrator.trial.run_grasp_trial) and returns the judged success as the reward, terminated=True, and
 the outcome's name in `info` (success, missed, slipped, collision, unreachable, ...). The robot's settings are
 the graph file's node parameters (config/graphs/cassl.yaml). A process that made an environment leaves with
@@ -19,10 +19,12 @@ interpreter's exit.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from geometry_msgs.msg import Pose
 from gymnasium import spaces
 
 from cassl.engines.launch import robot_parameters
@@ -45,6 +47,18 @@ PLACEMENT_TRIES = 10  # placements drawn in a reset until one is detected
 LOW, HIGH = np.array([c.low for c in CONTROLS]), np.array([c.high for c in CONTROLS])
 MODE = next(i for i, c in enumerate(CONTROLS) if c.discrete)
 OUTCOMES = {v: k[len("OUTCOME_"):].lower() for k, v in vars(GraspTrial).items() if k.startswith("OUTCOME_")}
+
+
+class NotDetected(RuntimeError):
+    """A reset whose placement perception did not detect (every one of PLACEMENT_TRIES, or the one asked for)."""
+
+
+def _upright(x: float, y: float, yaw: float) -> Pose:
+    """The pose of an object standing upright at x, y turned by yaw."""
+    pose = Pose()
+    pose.position.x, pose.position.y = float(x), float(y)
+    pose.orientation.z, pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return pose
 
 
 class _Episode:
@@ -79,6 +93,7 @@ class GraspEnv(gym.Env):
         if split not in objects:
             raise ValueError(f"unknown split {split!r} (known: {', '.join(objects)})")
         self.objects = tuple(objects[split])
+        self.catalogue = {o for ids in objects.values() for o in ids}
         _, parameters = robot_parameters(graph_path(graph))
         if use_egl is not None:
             parameters["sim_world"] = {**parameters.get("sim_world", {}), "use_egl": use_egl}
@@ -98,20 +113,31 @@ class GraspEnv(gym.Env):
         self._scene: tuple | None = None  # reset's: (trial, reset time, placed, seen, observation)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """`options`, each optional: `object_id` (any catalogue object, instead of one drawn from the split),
+        `placement` (the placement's seed, instead of a drawn one: the same seed, the same resting pose) and `pose`
+        (x, y [m, base_link] and yaw [rad]: the object upright there, instead of dropped at a seeded pose)."""
         super().reset(seed=seed)
-        for _ in range(PLACEMENT_TRIES):
-            object_id = str(self.objects[int(self.np_random.integers(len(self.objects)))])
-            trial = PlannedTrial(self.episode, int(Phase.EVALUATION), 0, -1, object_id,
-                                 int(self.np_random.integers(2 ** 32)))
+        options = dict(options or {})
+        unknown = set(options) - {"object_id", "placement", "pose"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)} (known: object_id, placement, pose)")
+        pose = _upright(*options["pose"]) if "pose" in options else None
+        if "object_id" in options and options["object_id"] not in self.catalogue:
+            raise ValueError(f"unknown object {options['object_id']!r}")
+        for _ in range(PLACEMENT_TRIES if not {"placement", "pose"} & set(options) else 1):
+            object_id = str(options.get("object_id", self.objects[int(self.np_random.integers(len(self.objects)))]))
+            placement = int(options.get("placement", self.np_random.integers(2 ** 32)))
+            trial = PlannedTrial(self.episode, int(Phase.EVALUATION), 0, -1, object_id, placement)
             reset_at = self.robot.reset()
-            placed = self.robot.place(object_id, trial.seed, None)
+            placed = self.robot.place(object_id, trial.seed, pose)
             try:
                 seen = self.robot.perceive(placed[1])
             except TrialFailed:
                 continue
             self._scene = (trial, reset_at, placed, seen, self._observation(seen))
             return self._scene[4], {"object_id": object_id, "seed": trial.seed}
-        raise RuntimeError(f"no placement of {PLACEMENT_TRIES} was detected")
+        raise NotDetected("the placement was not detected" if {"placement", "pose"} & set(options) else
+                           f"no placement of {PLACEMENT_TRIES} was detected")
 
     def step(self, action: dict):
         if self._scene is None:

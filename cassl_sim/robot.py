@@ -98,7 +98,7 @@ class SimRobot:
         reset_at, _ = self._scene(RESET)
         if self.background_stale:  # the reset's first frames: those the graph's perception learns
             self.perception.relearn()
-            while not self.perception.learn(*self._frame()[:2]):
+            while not self.perception.learn(*self.frame()[:2]):
                 pass
             self.background_stale = False
         return reset_at
@@ -109,7 +109,7 @@ class SimRobot:
 
     def perceive(self, after: float) -> Seen:
         for _ in range(self.detection_frames):
-            rgb, depth, rgb_msg = self._frame()
+            rgb, depth, rgb_msg = self.frame()
             found = detected_objects(self.perception.process(rgb, depth), rgb_msg.header.stamp)
             if found.objects:
                 self.background_stale = len(found.objects) != 1
@@ -182,7 +182,7 @@ class SimRobot:
             answers.check_placed(list(object_ids), ids)
         return stamp, placed
 
-    def _frame(self) -> tuple[np.ndarray, np.ndarray, object]:
+    def frame(self) -> tuple[np.ndarray, np.ndarray, object]:
         """The head camera's next frame as perception reads it off the wire: RGB, depth [m] and the RGB image."""
         with self.lock:
             frame = self.head.render()

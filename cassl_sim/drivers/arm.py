@@ -19,9 +19,9 @@ from trajectory_msgs.msg import JointTrajectory
 from cassl_base import description as rd
 from cassl_base.ros_time import time_msg, to_seconds
 from cassl_sim.drivers.physics import Physics
-from cassl_sim.trial import APPROACH_STOP_FORCE
 from cassl_sim.world import TIMESTEP, JointPath
 
+APPROACH_STOP_FORCE = 15.0  # N, summed hand-object normal force that stops a guarded move
 SETTLE_TIME = 0.5  # s the arm may take to reach a trajectory's last point
 TRACKING_TOLERANCE = 0.05  # rad
 VELOCITY_MARGIN = 1.05  # a trajectory may ask this much over a joint's velocity limit

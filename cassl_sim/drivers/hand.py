@@ -14,12 +14,13 @@ from cassl_base import description as rd
 from cassl_base.hand import FORCE_RANGE, MODE_PINCH, MODE_WIDE, ROBOTIQ_MODES, SPREAD
 from cassl_sim.drivers.physics import Physics
 from cassl_sim.gripper import CLOSE_RATE, FINGER_SHARE, PROXIMAL_LEVER, STALL_RATE
-from cassl_sim.trial import TIPS_CROSSED
 from cassl_sim.world import TIMESTEP
 from robotiq_3f_interfaces.msg import ObjectDetectionStatus, Status
 
 GRIPPER_TIMEOUT = 2.5  # s (sim) for a close or open to finish
 SQUEEZE_TIME = 0.15  # s after the fingers stall
+STALL_AFTER = 0.1  # s of closing before a stall counts
+TIPS_CROSSED = 0.6  # rad: proximal angle where the fingertips have passed the palm's centre line
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ class HandDriver:
             def finished() -> bool:  # after each step
                 elapsed = (p.world.steps - start) * TIMESTEP
                 g = p.world.gripper
-                return elapsed > GRIPPER_TIMEOUT or (elapsed > 0.1 and g.stalled()) or (
+                return elapsed > GRIPPER_TIMEOUT or (elapsed > STALL_AFTER and g.stalled()) or (
                     min(g.positions()) > TIPS_CROSSED and not g.touching())  # nothing is left to catch
 
             p.until(finished, while_waiting)

@@ -1,8 +1,12 @@
-"""Core sim tests (no ROS): robot model, grasp physics, seeding, camera."""
+"""Core sim tests (no ROS): robot model, seeding, camera, and grasp physics through the one trial."""
 
 from __future__ import annotations
 
+import json
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pybullet
@@ -12,27 +16,10 @@ from cassl.experiment.objects import object_splits
 from cassl_base import description as rd
 from cassl_base import grasp_pose
 from cassl_base.workcell import TABLE_CENTER, TABLE_HEIGHT, TABLE_SIZE, canonical_yaw
-from cassl_sim import camera, objects, trial
-from cassl_sim import world as world_module
+from cassl_sim import camera, objects
 from cassl_sim.world import SimWorld
 
-X, Y = 0.63, 0.0
-
-
-@pytest.fixture(scope="module")
-def world():
-    w = SimWorld(seed=1, use_egl=False, include_head=False)
-    yield w
-    w.close()
-
-
-def grasp(w: SimWorld, spec, mode=1, force=40.0, h=0.5, theta=0.0, dz=0.0, shake=False):
-    w.clear_objects()
-    w.reset_robot()
-    placed = w.place(spec, X, Y, 0.0, random_tilt=False)
-    pos, quat = grasp_pose.grasp_pose(X, Y, w.object_top(placed), TABLE_HEIGHT, h, 0.0, 0.0, theta)
-    pos[2] += dz
-    return trial.run_trial(w, placed, pos, quat, mode, force, shake=shake)
+PROBE = Path(__file__).with_name("grasp_probe.py")
 
 
 def test_urdf_joints_and_limits(tmp_path):
@@ -58,55 +45,6 @@ def test_grasp_pose_geometry():
     assert grasp_pose.approach_axis(quat) == pytest.approx([0, 0, -1], abs=1e-9)
     tilted = grasp_pose.approach_axis(grasp_pose.grasp_pose(0, 0, 1, 0, 1, 0.0, math.radians(30), 1.0)[1])
     assert math.degrees(math.acos(-tilted[2])) == pytest.approx(30.0)
-
-
-def test_good_top_grasp_succeeds_and_too_high_fails(world):
-    box = objects.primitive("test_box", "box", (0.05, 0.05, 0.05), mass=0.2, friction=0.8)
-    good = grasp(world, box)
-    assert good.success, good
-    assert good.fingers_on_object == ["a", "b", "c"]
-    assert good.object_lift > 0.1
-    high = grasp(world, box, dz=0.05)
-    assert not high.success
-    assert high.outcome == trial.MISSED
-
-
-def test_heavy_slippery_object_needs_force(world):
-    heavy = objects.primitive("test_heavy", "box", (0.05, 0.05, 0.08), mass=0.6, friction=0.2)
-    strong = grasp(world, heavy, force=60.0, shake=True)
-    assert strong.success, strong
-    weak = grasp(world, heavy, force=15.0)
-    assert weak.outcome == trial.SLIPPED, weak
-
-
-def test_pinch_beats_wide_on_thin_object(world):
-    thin = objects.primitive("test_thin", "box", (0.02, 0.05, 0.08), mass=0.05, friction=0.6)
-    thetas = np.linspace(-math.pi, math.pi, 6, endpoint=False)
-    pinch = sum(grasp(world, thin, mode=0, h=0.3, theta=float(t)).success for t in thetas)
-    wide = sum(grasp(world, thin, mode=2, h=0.3, theta=float(t)).success for t in thetas)
-    assert pinch > wide, (pinch, wide)
-
-
-def test_same_seed_same_outcome():
-    outcomes = []
-    for _ in range(2):
-        w = SimWorld(seed=7, use_egl=False, include_head=False)
-        try:
-            rng = np.random.default_rng(3)
-            run = []
-            for object_id in objects.splits()["set_a"][:3]:
-                w.clear_objects()
-                w.reset_robot()
-                placed = w.place(objects.get(object_id))
-                lo, hi = w.object_bounds(placed)
-                pos, quat = grasp_pose.grasp_pose((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2], TABLE_HEIGHT,
-                                                  rng.uniform(0.2, 0.6), 0.0, 0.0, rng.uniform(-3, 3))
-                r = trial.run_trial(w, placed, pos, quat, int(rng.integers(3)), float(rng.uniform(15, 60)))
-                run.append((r.outcome, round(r.object_lift, 6), tuple(round(v, 6) for v in w.object_pose(placed)[0])))
-            outcomes.append(run)
-        finally:
-            w.close()
-    assert outcomes[0] == outcomes[1]
 
 
 def test_splits_are_fixed_and_disjoint():
@@ -195,32 +133,35 @@ def test_published_camera_extrinsics_match_the_world(head_world):
     assert rot_rd == pytest.approx(rot, abs=1e-6)
 
 
-def test_a_world_rebuilt_after_many_objects_renders_and_grasps_as_a_fresh_one():
+@pytest.fixture(scope="module")
+def grasps() -> dict:
+    """The probe's grasps through the one trial (a process of its own: it builds OMPL planners)."""
+    done = subprocess.run([sys.executable, str(PROBE)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_a_centre_grasp_of_a_small_box_holds(grasps):
+    assert grasps["box"] == "success"
+
+
+def test_a_weak_close_drops_what_a_strong_one_holds(grasps):
+    assert (grasps["strong"], grasps["weak"]) == ("success", "slipped")
+
+
+def test_pinch_beats_wide_on_a_thin_cylinder(grasps):
+    pinch, wide = (sum(o == "success" for o in grasps[m]) for m in ("pinch", "wide"))
+    assert pinch >= wide + 2, grasps
+    assert "missed" in grasps["wide"]  # the wide spread's fingers pass beside it
+
+
+def test_the_same_grasp_twice_sees_and_ends_the_same(grasps):
+    first, second = grasps["repeat"]
+    assert first == second
+
+
+def test_a_world_rebuilt_after_many_objects_sees_and_grasps_as_a_fresh_one(grasps):
     """reset() builds the world anew every REBUILD_AFTER removed objects (PyBullet keeps removed bodies' shapes):
-    what a trial sees and does there is what it sees and does in a fresh world, to the bit."""
-    box = objects.primitive("filler", "box", (0.03, 0.03, 0.03), mass=0.05, friction=0.5)
-    target = objects.get(objects.splits()["set_b"][1])
-
-    def trial_in(w: SimWorld):
-        w.reset()
-        w.rng = np.random.default_rng(5)
-        placed = w.place(target)
-        frame = w.render(noise=False)
-        pos, quat = grasp_pose.grasp_pose(*w.object_pose(placed)[0][:2], w.object_top(placed), TABLE_HEIGHT,
-                                          0.5, 0.0, 0.0, 0.3)
-        r = trial.run_trial(w, placed, pos, quat, 1, 40.0)
-        return placed.body, frame, (r.outcome, r.detail, w.object_pose(placed), w.arm_positions())
-
-    fresh, used = SimWorld(seed=3, use_egl=True), SimWorld(seed=3, use_egl=True)
-    try:
-        expected = trial_in(fresh)
-        for _ in range(world_module.REBUILD_AFTER):
-            used.clear_objects()
-            used.place(box, X, Y, 0.0, random_tilt=False, settle=False)
-        body, frame, result = trial_in(used)
-        assert used.removed == 0 and body == expected[0]  # built anew: body ids start again
-        assert np.array_equal(frame.rgb, expected[1].rgb) and np.array_equal(frame.depth, expected[1].depth)
-        assert result == expected[2]
-    finally:
-        fresh.close()
-        used.close()
+    what a trial sees and does there is what it does in the world before."""
+    assert grasps["removed_after"] == 0
+    assert grasps["rebuilt"] == grasps["repeat"][0]

@@ -202,7 +202,7 @@ def _trial(robot: Robot, trial: PlannedTrial, sampling: Sampling, result: TrialR
     with _timed(result, "execution"):
         robot.move(to_pre, "to the pre-grasp", open_hand=True)
         stopped = robot.move(approach, "on approach", guarded=True, may_stop=True)
-        if "table" in stopped.touched:  # back off so the fingertips can sweep (as cassl_sim.trial does)
+        if "table" in stopped.touched:  # back off so the fingertips can sweep
             back = cartesian.back_off(ik, stopped.positions, poses)
             if back is not None:
                 robot.move(back, "backing off the table", may_stop=True)
