@@ -3,15 +3,15 @@
     python benchmarks/ablation.py BATCH_BAGS... --work /work/runs/ablation --out docs/results/ablation \\
         [--variants base,blind,modal,rotate] [--seeds 0,1,2] [--robots 2] [--offline | --report]
 
-For every variant and training seed: train M0 on the batch (the first 560 of the profile's 1960 quasi-random
-trials, the study profile's batch, unless the variant says otherwise) with the `ablation` profile's training
-settings changed as the variant says, then evaluate it greedily through the node graph on the profile's
-360 novel-object placements (`cassl evaluate --profile ablation`). Each variant is scored against `base` trained
-with the same seed, on the same placements (exact McNemar test; with several seeds, stratified by seed). `modal`
-is no training: base's most frequent greedy control vector of the same seed, held constant. Image dependence
-(cassl.report.image_dependence) is measured on the variant's own evaluation; `--offline` trains and measures it
-on base seed 0's recorded evaluation crops instead, which needs no graph (a quick screen of a variant before its
-trials).
+For every variant and training seed: train M0 on the batch (the first 560 of the profile's 1960 quasi-random trials,
+the study profile's batch, unless the variant says otherwise) with the `ablation` profile's training settings
+changed as the variant says, then evaluate it greedily (in-process workers, or through the node graph with `--engine
+graph`: the same trials) on the profile's 360 novel-object placements (`cassl evaluate --profile ablation`). Each
+variant is scored against `base` trained with the same seed, on the same placements (exact McNemar test; with
+several seeds, stratified by seed). `modal` is no training: base's most frequent greedy control vector of the same
+seed, held constant. Image dependence (cassl.report.image_dependence) is measured on the variant's own evaluation;
+`--offline` trains and measures it on base seed 0's recorded evaluation crops instead, which needs no graph (a quick
+screen of a variant before its trials).
 Resumable: a checkpoint or a finished evaluation under --work is kept; `--report` trains and runs nothing and
 tables every variant and seed that --work holds a finished evaluation of. Prints the JSON it writes to
 OUT/ablation.json; OUT/report.md holds the table.
@@ -51,13 +51,16 @@ BATCH_TRIALS = 560  # the study profile's batch, the first 560 rows of the ablat
 class Variant:
     """One change to a learner: TrainConfig fields (or batch_trials) over the learner `against`, scored against
     it; changes None: the modal greedy control vector of `against`, held constant (with `centre`, at the box's
-    centre instead of a random patch in it). `also`: learners it is scored against too."""
+    centre instead of a random patch in it), or with `prior` `against`'s own network answering with a prior toward
+    its modal greedy vector on the batch it trained on (no evaluation trial chooses it). `also`: learners it is
+    scored against too."""
 
     what: str
     changes: dict | None
     against: str = "base"
     centre: bool = False
     also: tuple[str, ...] = ()  # further learners it is paired against, seed by seed
+    prior: float = 0.0  # changes None: `against`'s network with a prior of this logit toward its own batch's modal
 
 
 VARIANTS = {
@@ -95,6 +98,10 @@ VARIANTS = {
                          "joint", also=("paper_batch_modal_centre",)),
     "joint_modal_centre": Variant("joint's most frequent greedy control vector, held constant, at the box's centre: "
                                   "the joint learner's own centre constant", None, "joint", centre=True),
+    **{f"paper_batch_prior{b:g}": Variant(
+        f"paper_batch_centre's network answering with a prior of {b:g} logits toward its own modal greedy vector on "
+        "the 1,960 batch crops: a control leaves that vector's bin only for a bin it rates that much higher", None,
+        "paper_batch_centre", also=("paper_batch_modal_centre",), prior=b) for b in (0.5, 1.0, 2.0)},
     **{f"batch{n}{suffix}": v for n in (560, 1960, 5040, 10080) for suffix, v in (
         ("", Variant(f"M0 (paper_batch's learner, scoring the box's centre) on the first {n} quasi-random trials",
                      {"batch_trials": n, "centre_patch": True}, "paper_batch_centre")),
@@ -144,19 +151,33 @@ def train(batch: list[TrialRecord], config: TrainConfig, path: Path) -> dict:
     return timing
 
 
-def evaluate(checkpoint: Path, run_dir: Path, robots: int, run: bool) -> list[TrialRecord] | None:
-    """The checkpoint's greedy evaluation trials through the graph, by trial id (resumed when cut off); with
-    run False only a finished evaluation's (None when there is none)."""
+def evaluate(checkpoint: Path, run_dir: Path, robots: int, run: bool, engine: str = "local"
+             ) -> list[TrialRecord] | None:
+    """The checkpoint's greedy evaluation trials on `robots` robots (graph) or workers (local), by trial id
+    (resumed when cut off); with run False only a finished evaluation's (None when there is none)."""
     if not (run_dir / "evaluation.json").exists():
         if not run:
             return None
         env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-        cmd = [sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint), "--profile", PROFILE,
-               "--robots", str(robots), "--run-dir", str(run_dir)]
+        cmd = [sys.executable, "-m", "cassl.cli", "evaluate", str(checkpoint), "--profile", PROFILE, "--engine",
+               engine, "--robots" if engine == "graph" else "--workers", str(robots), "--run-dir", str(run_dir)]
         with open(run_dir.parent / f"{run_dir.name}.log", "a") as log:
             subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, check=True)
     records = [r for r in load_trials(closed_bags(run_dir / "bags", [])) if r.phase == Phase.EVALUATION]
     return sorted(records, key=lambda r: r.trial_id)
+
+
+def prior_checkpoint(learned: Path, path: Path, logit: float, trained_on: list[TrialRecord], n_patches: int
+                     ) -> list[int]:
+    """Save at `path` the learned checkpoint's network with a prior of `logit` toward its modal greedy vector on the
+    batch it trained on (the network's choices on those crops); returns that vector's bins."""
+    bins = modal_bins(np.array([c.bins for c in offline_choices(learned, trained_on, n_patches)]))
+    checkpoint = load_checkpoint(learned)
+    model = checkpoint.model
+    model.config = replace(model.config, prior_bins=tuple(int(b) for b in bins), prior_logit=float(logit))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(path, model, replace(checkpoint.train, network=model.config), checkpoint.data_digest, 0, ())
+    return bins.tolist()
 
 
 def choices_of(records: list[TrialRecord]) -> list[Choice]:
@@ -188,7 +209,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for ablation.json and report.md")
     parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated (default: all)")
     parser.add_argument("--seeds", default="0,1", help="training seeds, comma-separated (default 0,1)")
-    parser.add_argument("--robots", type=int, default=2, help="simulated robots of each evaluation (default 2)")
+    parser.add_argument("--robots", type=int, default=2, help="simulated robots or workers of each evaluation "
+                        "(default 2)")
+    parser.add_argument("--engine", choices=("local", "graph"), default="local",
+                        help="the evaluations' engine: in-process workers (default) or the node graph")
     parser.add_argument("--offline", action="store_true", help="train and measure image dependence offline only")
     parser.add_argument("--report", action="store_true", help="only table the finished evaluations under --work")
     args = parser.parse_args()
@@ -219,7 +243,14 @@ def main() -> None:
             checkpoint = folder / "model.pt"
             if args.report and not (folder / "eval" / "evaluation.json").exists():
                 continue
-            if changes is None:
+            if changes is None and variant.prior:
+                learned = args.work / f"{variant.against}-s{seed}" / "model.pt"
+                if not checkpoint.exists():
+                    timing = {"prior_bins": prior_checkpoint(learned, checkpoint, variant.prior, variant_batch(
+                        batch, VARIANTS[variant.against].changes), profile.n_patches)}
+                else:
+                    timing = {"prior_bins": list(load_checkpoint(checkpoint).model.config.prior_bins)}
+            elif changes is None:
                 learned = results[variant.against]["runs"].get(seed, {}).get("records")
                 if learned is None:
                     continue  # offline: the learner has no evaluation to take its modal vector from
@@ -232,7 +263,7 @@ def main() -> None:
                 timing = {"constant_bins": bins.tolist()}
             else:
                 timing = train(variant_batch(batch, changes), variant_config(profile.train, changes, seed), checkpoint)
-            records = evaluate(checkpoint, folder / "eval", args.robots, run=not args.offline)
+            records = evaluate(checkpoint, folder / "eval", args.robots, run=not args.offline, engine=args.engine)
             run = {"timing": timing, "records": records}
             if records is not None:
                 run["policy_ms"] = policy_ms(folder / "eval")

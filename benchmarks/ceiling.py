@@ -1,13 +1,14 @@
 """The physics ceiling of the ablation's placements: what choosing the control vector could gain at the box's centre.
 
     python benchmarks/ceiling.py --work /work/runs/ceiling --out docs/results/ceiling [--vectors 12] \\
-        [--constant 9,4,5,2,0,12] [--robots 2]
+        [--constant 9,4,5,2,0,12] [--robots 2] [--engine local]
 
-K control vectors, each held constant at the detection box's centre, are evaluated greedily through the node graph
-(the one trial the project runs) on the `ablation` profile's 360 novel-object placements (`cassl evaluate
---profile ablation`; the same placements as every learner of benchmarks/ablation.py). The vectors are the centre
-constant (`--constant`: a learner's most frequent greedy vector; the default is the paper batch's, seed 0) and
-K - 1 quasi-random ones (a scrambled Sobol draw over the bins, seed 0). From the K x 360 outcomes:
+K control vectors, each held constant at the detection box's centre, are evaluated greedily through the one trial
+the project runs (in-process workers, or the node graph with `--engine graph`) on the `ablation` profile's 360
+novel-object placements (`cassl evaluate --profile ablation`; the same placements as every learner of
+benchmarks/ablation.py). The vectors are the centre constant (`--constant`: a learner's most frequent greedy vector;
+the default is the paper batch's, seed 0) and K - 1 quasi-random ones (a scrambled Sobol draw over the bins, seed
+0). From the K x 360 outcomes:
 - the constant's rate;
 - per placement, the best of the K: the rate if a policy always picked a vector that works there (an upper bound,
   chosen with the outcome in hand);
@@ -42,7 +43,10 @@ def main() -> None:
     parser.add_argument("--vectors", type=int, default=12, help="control vectors K, the constant included")
     parser.add_argument("--constant", default=",".join(map(str, PAPER_BATCH_CONSTANT)),
                         help="the centre constant's six bins, comma-separated")
-    parser.add_argument("--robots", type=int, default=2, help="simulated robots of each evaluation (default 2)")
+    parser.add_argument("--robots", type=int, default=2, help="simulated robots or workers of each evaluation "
+                        "(default 2)")
+    parser.add_argument("--engine", choices=("local", "graph"), default="local",
+                        help="the evaluations' engine: in-process workers (default) or the node graph")
     args = parser.parse_args()
     if args.vectors < 2:
         parser.error("--vectors must be at least 2")
@@ -62,7 +66,7 @@ def main() -> None:
         checkpoint = folder / "model.pt"
         if not checkpoint.exists():
             save_constant_policy(checkpoint, train, v)
-        records = evaluate(checkpoint, folder / "eval", args.robots, run=True)
+        records = evaluate(checkpoint, folder / "eval", args.robots, run=True, engine=args.engine)
         if objects is None:
             objects, ids = [r.object_id for r in records], [r.trial_id for r in records]
         elif [r.trial_id for r in records] != ids:

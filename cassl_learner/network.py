@@ -7,7 +7,9 @@ A frozen network (NetworkConfig.frozen, pretrained trunks only) keeps the trunk'
 norm statistics included, and trains fc6 and the heads. A blind network (NetworkConfig.blind) sees one constant
 image (the ImageNet mean) in place of every input, in training and inference alike: it can learn only which
 controls work on average (a baseline for the image's worth). An Ensemble is several networks of one config
-(trained with different seeds) answering as one: each bin's probability is the mean of theirs.
+(trained with different seeds) answering as one: each bin's probability is the mean of theirs. A prior
+(NetworkConfig.prior_bins, prior_logit) raises one control vector's logits when the network answers, not while it
+trains: a greedy choice leaves a control's prior bin only for a bin the network rates prior_logit higher.
 """
 from __future__ import annotations
 
@@ -43,6 +45,8 @@ class NetworkConfig:
     centre_patch: bool = False  # inference scores one patch, at the box's centre, instead of sampled ones
     head: str = "marginal"  # marginal: the paper's per-control heads; joint: one logit per control vector (joint.py)
     pessimism: float = 0.0  # an ensemble of joint heads searches mean - pessimism * std of its members' success
+    prior_bins: tuple[int, ...] = ()  # a prior toward one control vector (marginal heads): its bins' logits are
+    prior_logit: float = 0.0  # raised by prior_logit when answering (eval mode), never in training
 
     def __post_init__(self) -> None:
         if self.trunk not in TRUNKS:
@@ -58,11 +62,18 @@ class NetworkConfig:
             raise ValueError(f"unknown head {self.head!r}; heads are {', '.join(HEADS)}")
         if self.pessimism < 0 or (self.pessimism and self.head != "joint"):
             raise ValueError(f"pessimism must be 0, or positive with the joint head, got {self.pessimism}")
+        if self.prior_bins and (self.head != "marginal" or len(self.prior_bins) != len(self.bins)
+                                or any(not 0 <= b < n for b, n in zip(self.prior_bins, self.bins))
+                                or self.prior_logit <= 0):
+            raise ValueError(f"a prior needs the marginal heads, one bin per control within {self.bins} and a "
+                             f"positive prior_logit, got {self.prior_bins} and {self.prior_logit}")
+        if self.prior_logit and not self.prior_bins:
+            raise ValueError("prior_logit needs prior_bins")
 
     def to_dict(self) -> dict:
-        """The fields as JSON values; `blind`, `frozen`, `patch_px`, `centre_patch`, `head` and `pessimism` only when
-        not their defaults, so the dicts of other networks (and the digests of checkpoints and runs made before the
-        fields existed) stay as they were."""
+        """The fields as JSON values; `blind`, `frozen`, `patch_px`, `centre_patch`, `head`, `pessimism` and the prior
+        only when not their defaults, so the dicts of other networks (and the digests of checkpoints and runs made
+        before the fields existed) stay as they were."""
         d = asdict(self)
         d["bins"] = list(self.bins)
         for name in ("blind", "frozen", "patch_px", "centre_patch"):
@@ -72,11 +83,15 @@ class NetworkConfig:
             del d["head"]
         if not self.pessimism:
             del d["pessimism"]
+        if self.prior_bins:
+            d["prior_bins"] = list(self.prior_bins)
+        else:
+            del d["prior_bins"], d["prior_logit"]
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "NetworkConfig":
-        return cls(**{**d, "bins": tuple(d["bins"])})
+        return cls(**{**d, "bins": tuple(d["bins"]), "prior_bins": tuple(d.get("prior_bins", ()))})
 
 
 def alexnet_trunk(pretrained: bool = False) -> tuple[nn.Module, int]:
@@ -187,11 +202,15 @@ class PolicyNet(nn.Module):
         return self.fc6_dropout(self.trunk(x))
 
     def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        """uint8 (N, H, W, 3) -> one logit tensor (N, bins_i) per control."""
+        """uint8 (N, H, W, 3) -> one logit tensor (N, bins_i) per control (answering, with the prior's raise)."""
         features = self.features(images)
         if self.config.head == "joint":
             return joint_answer(lambda bins: self.joint(features, bins), len(images))
-        return tuple(head(features) for head in self.heads)
+        logits = tuple(head(features) for head in self.heads)
+        if self.config.prior_bins and not self.training:
+            logits = tuple(z + self.config.prior_logit * F.one_hot(torch.tensor(b), z.shape[1]).to(z)
+                           for z, b in zip(logits, self.config.prior_bins))
+        return logits
 
     def applied_logits(self, images: torch.Tensor, bins: torch.Tensor) -> torch.Tensor:
         """The logits of the applied bins (N, 6): each control's applied bin, or the joint head's one logit of the

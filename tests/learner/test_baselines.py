@@ -116,3 +116,34 @@ def test_a_fixed_patch_side_keeps_the_objects_apparent_size():
     relative = build_dataset([Record()], 32).images[0]
     fixed = build_dataset([Record()], 32, patch_px=64).images[0]
     assert (relative > 128).mean() > 0.9 and 0.01 < (fixed > 128).mean() < 0.05
+
+
+def test_a_prior_keeps_its_vector_unless_a_bin_is_rated_that_much_higher_and_never_trains(tmp_path):
+    torch.manual_seed(0)
+    prior = (3, 9, 0, 4, 2, 17)
+    plain = PolicyNet(NetworkConfig("compact", 32), pretrained=False).eval()
+    images = torch.from_numpy(np.random.default_rng(1).integers(0, 255, (4, 32, 32, 3), dtype=np.uint8))
+    logits = plain(images)
+    gaps = [(z.max(1).values - z[:, b]) for z, b in zip(logits, prior)]  # how far each prior bin is behind
+    for logit in (0.01, 100.0):
+        model = PolicyNet(NetworkConfig("compact", 32, prior_bins=prior, prior_logit=logit), pretrained=False)
+        model.load_state_dict(plain.state_dict())
+        chosen = [z.argmax(1) for z in model.eval()(images)]
+        for z, b, c, gap in zip(logits, prior, chosen, gaps):
+            keep = gap < logit
+            assert torch.equal(c[keep], torch.full_like(c[keep], b))
+            assert torch.equal(c[~keep], z.argmax(1)[~keep])
+        model.train()
+        assert all(torch.equal(a, b) for a, b in zip(model.heads[0][-1].weight, plain.heads[0][-1].weight))
+        torch.manual_seed(2)
+        trained = model(images)
+        torch.manual_seed(2)
+        assert all(torch.equal(a, b) for a, b in zip(trained, plain.train()(images)))  # training sees no prior
+        plain.eval()
+    config = NetworkConfig("compact", 32, prior_bins=prior, prior_logit=1.0)
+    assert NetworkConfig.from_dict(config.to_dict()) == config
+    assert "prior_bins" not in NetworkConfig("compact", 32).to_dict()
+    with pytest.raises(ValueError, match="a prior needs"):
+        NetworkConfig("compact", 32, prior_bins=(0, 0, 0, 5, 0, 0), prior_logit=1.0)
+    with pytest.raises(ValueError, match="needs prior_bins"):
+        NetworkConfig("compact", 32, prior_logit=1.0)
