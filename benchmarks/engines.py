@@ -55,9 +55,11 @@ def tree_cpu(root: int) -> float:
     return sum(c for pid, c in cpu.items() if under(pid))
 
 
-def measure(command: list[str], log: Path, trials: int, timeout: float = 1800) -> dict:
-    """Run the command until `trials` records are in; its pace and CPU per trial between the first and the last."""
-    process = subprocess.Popen(command, stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
+def measure(command: list[str], log: Path, trials: int, timeout: float = 1800, env: dict | None = None) -> dict:
+    """Run the command (in `env`, default this one's) until `trials` records are in; its pace and CPU per trial
+    between the first and the last."""
+    process = subprocess.Popen(command, stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True,
+                               env=env)
     first = last = None
     deadline = time.monotonic() + timeout
     while process.poll() is None and time.monotonic() < deadline:

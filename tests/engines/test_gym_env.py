@@ -25,3 +25,6 @@ def test_the_grasp_environment_passes_the_checker_and_runs_vectorised():
               for r, o in zip(rewards, outcomes)]
     assert len(graded) >= 8  # every other vector step is a grasp of each env (the next one autoresets)
     assert all(o in OUTCOMES and r == float(o == "success") for r, o in graded)
+    assert seen["refusals"] == ["unknown reset options ['colour'] (known: object_id, placement, pose)",
+                                "unknown object 'no_such_object'"]
+    assert seen["chosen"][0] == seen["chosen"][1]  # the placement's seed decides, not reset's

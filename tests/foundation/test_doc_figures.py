@@ -62,7 +62,6 @@ JUDGE = "docs/results/judge/seed0_300.json"
 MASK = ("perception_mask", "against_graph_truth")
 SIM_TRUTH = ("perception_mask", "against_sim_truth")
 PROFILE = TPUT + "profile_quick_1robot_render_cache.json"
-GVS = TPUT + "graph_vs_sim.json"
 ENGINES = TPUT + "engines.json"
 
 FIGURES = [
@@ -103,11 +102,10 @@ FIGURES = [
     Figure(README, "2.51x as fast as the graph", ENGINES, paths(("batch", "speedup")),
            "{v[0]:.2f}x as fast as the graph"),
     # docs/benchmarks.md
-    Figure(BENCH, "0.101 s median, 0.143 s p95", TPUT + "sim.json",
-           paths(("physics_trial_fast", "median_s"), ("physics_trial_fast", "p95_s")),
-           "{v[0]:.3f} s median, {v[1]:.3f} s p95"),
-    Figure(BENCH, "28 ms median", TPUT + "sim.json", paths(("render_640x480", "median_s")), "{m[0]:.0f} ms median"),
-    Figure(BENCH, "9 ms / 44 ms median", TPUT + "sim.json",
+    Figure(BENCH, "0.145 s median, 0.230 s p95", TPUT + "sim.json",
+           paths(("one_trial", "median_s"), ("one_trial", "p95_s")), "{v[0]:.3f} s median, {v[1]:.3f} s p95"),
+    Figure(BENCH, "20 ms median", TPUT + "sim.json", paths(("render_640x480", "median_s")), "{m[0]:.0f} ms median"),
+    Figure(BENCH, "8 ms / 33 ms median", TPUT + "sim.json",
            paths(("transit_home_to_pre_grasp", "kinematic_median_s"),
                  ("transit_home_to_pre_grasp", "dynamic_median_s")),
            "{m[0]:.0f} ms / {m[1]:.0f} ms median"),
@@ -183,13 +181,6 @@ FIGURES = [
            TPUT + "under_load_smoke_collect.json",
            paths(("loaded", "trials"), ("quiet", "trials"), ("quiet", "wall_s"), ("loaded", "wall_s")),
            "{v[0]} of {v[1]} trials agree field by field ({v[2]:.0f} s quiet, {v[3]:.0f} s loaded)"),
-    Figure(BENCH, "graph 20.0% [15.9, 24.9], the sim at the graph's grasp poses 26.7% [22.0, 31.9] "
-                  "(McNemar p = 0.0003), with true heights 27.0%", GVS,
-           paths(("graph", "rate"), ("graph", "ci95", 0), ("graph", "ci95", 1), ("sim_at_graph_pose", "rate"),
-                 ("sim_at_graph_pose", "ci95", 0), ("sim_at_graph_pose", "ci95", 1),
-                 ("sim_at_graph_pose", "paired_with_graph", "mcnemar_exact_p"), ("sim_at_true_heights", "rate")),
-           "graph {p[0]:.1f}% [{p[1]:.1f}, {p[2]:.1f}], the sim at the graph's grasp poses {p[3]:.1f}% "
-           "[{p[4]:.1f}, {p[5]:.1f}] (McNemar p = {v[6]:.4f}), with true heights {p[7]:.1f}%"),
     Figure(BENCH, "98.7% [95.5, 99.6] agreement with the graph's truth on 157 grasps (0 false successes, "
                   "2 false failures), 100.0% [97.6, 100.0] with the sim's own trial's", JUDGE,
            paths((*MASK, "agreement"), (*MASK, "wilson95", 0), (*MASK, "wilson95", 1), ("judged",),
