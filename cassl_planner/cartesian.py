@@ -51,13 +51,13 @@ def back_off(ik: ArmIK, q_now: np.ndarray, poses: GraspPoses) -> Trajectory | No
 
 
 def lift(ik: ArmIK, q_now: np.ndarray) -> Trajectory:
-    """Straight up LIFT_HEIGHT from q_now, else up by the shoulder (SHOULDER_LIFT); then HOLD_TIME still at
-    the top, so a judge can look as soon as it ends."""
+    """Straight up LIFT_HEIGHT from q_now, else up by the shoulder (SHOULDER_LIFT, as far as its limit allows); then
+    HOLD_TIME still at the top, so a judge can look as soon as it ends."""
     q_now = np.asarray(q_now, dtype=float)
     waypoints = tcp_line(ik, q_now, np.array([0.0, 0.0, LIFT_HEIGHT]), LINE_STEPS)
     if waypoints is None:
         q_up = np.array(q_now)
-        q_up[1] -= SHOULDER_LIFT
+        q_up[1] = max(q_up[1] - SHOULDER_LIFT, rd.ARM_LOWER[1])  # up, but not past the shoulder's limit
         waypoints = np.array([q_now, q_up])
     line = timed_line(ik, waypoints, LIFT_SPEED)
     return Trajectory(np.append(line.times, line.times[-1] + HOLD_TIME), np.vstack([line.positions,

@@ -89,3 +89,16 @@ def test_grasp_motions_follow_the_approach_and_lift_lines():
             pos, rot = tcp_chain().pose(q)
             assert np.linalg.norm(pos - p) < 1e-3 and np.allclose(rot, poses.rotation, atol=0.01)
 
+
+
+def test_a_lift_by_the_shoulder_stops_at_its_limit(monkeypatch):
+    from cassl_planner import cartesian
+
+    monkeypatch.setattr(cartesian, "tcp_line", lambda *args: None)  # no straight line up from here
+    ik = ArmIK()
+    for shoulder in (0.5, rd.ARM_LOWER[1] + 0.1):
+        q = np.array(rd.HOME, dtype=float)
+        q[1] = shoulder
+        top = cartesian.lift(ik, q).positions[-1]
+        assert top[1] == max(shoulder - cartesian.SHOULDER_LIFT, rd.ARM_LOWER[1])
+        assert np.array_equal(np.delete(top, 1), np.delete(q, 1))
