@@ -19,6 +19,7 @@ import os
 import platform
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -47,7 +48,7 @@ def answer_times(model, records, n_patches: int) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("batch", nargs="+", help="a quasi-random batch's bags")
+    parser.add_argument("batch", type=Path, nargs="+", help="a quasi-random batch's bags")
     parser.add_argument("--profile", default="study_batch")
     parser.add_argument("--members", type=int, default=3, help="the ensemble's networks (default 3)")
     parser.add_argument("--answers", type=int, default=100, help="answers timed (default 100)")

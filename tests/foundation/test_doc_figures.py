@@ -58,9 +58,7 @@ ARM_MOTION_FMT = ("{v[0]:.2f} s a trial: the close {v[1]:.2f}, place {v[2]:.2f},
 TIMELINE = "trial_timeline_quick_1robot.json"
 AFTER = ("after_runs", 0, "runs"), ("after_runs", 1, "runs")
 SOAK = "docs/results/soak/collect_5000_2robots_43487ea.json"
-JUDGE = "docs/results/judge/seed0_300.json"
-MASK = ("perception_mask", "against_graph_truth")
-SIM_TRUTH = ("perception_mask", "against_sim_truth")
+JUDGE = "docs/results/judge/one_trial_seed0_300.json"
 PROFILE = TPUT + "profile_quick_1robot_render_cache.json"
 ENGINES = TPUT + "engines.json"
 
@@ -109,19 +107,19 @@ FIGURES = [
            paths(("transit_home_to_pre_grasp", "kinematic_median_s"),
                  ("transit_home_to_pre_grasp", "dynamic_median_s")),
            "{m[0]:.0f} ms / {m[1]:.0f} ms median"),
-    Figure(BENCH, "CPU per trial 0.124 s, 0.091 s, 0.065 s", TPUT + "physics_step.json",
+    Figure(BENCH, "CPU per trial 0.194 s, 0.197 s, 0.166 s", TPUT + "physics_step.json",
            tuple((*hz, "cpu_per_trial_mean_s") for hz in HZ), "CPU per trial {v[0]:.3f} s, {v[1]:.3f} s, {v[2]:.3f} s"),
-    Figure(BENCH, "success 26.8% [22.7, 31.3], 28.8% [24.5, 33.4], 23.0% [19.1, 27.4]", TPUT + "physics_step.json",
+    Figure(BENCH, "success 22.0% [18.2, 26.3], 20.0% [16.4, 24.2], 20.3% [16.6, 24.5]", TPUT + "physics_step.json",
            tuple(key for hz in HZ for key in ((*hz, "success", "rate"), (*hz, "success", "ci95", 0),
                                               (*hz, "success", "ci95", 1))),
            "success {p[0]:.1f}% [{p[1]:.1f}, {p[2]:.1f}], {p[3]:.1f}% [{p[4]:.1f}, {p[5]:.1f}], "
            "{p[6]:.1f}% [{p[7]:.1f}, {p[8]:.1f}]"),
-    Figure(BENCH, "paired with 240 Hz: McNemar p = 0.52 (180 Hz) and p = 0.20 (120 Hz)", TPUT + "physics_step.json",
+    Figure(BENCH, "paired with 240 Hz: McNemar p = 0.36 (180 Hz) and p = 0.44 (120 Hz)", TPUT + "physics_step.json",
            paths(("paired_with_base", "180_hz", "mcnemar_p"), ("paired_with_base", "120_hz", "mcnemar_p")),
            "paired with 240 Hz: McNemar p = {v[0]:.2f} (180 Hz) and p = {v[1]:.2f} (120 Hz)"),
-    *[Figure(BENCH, "70% of the trials keep their success", TPUT + "physics_step.json",
-             paths(("paired_with_base", hz, "same_success")), "{v[0]:.0%} of the trials keep their success")
-      for hz in ("180_hz", "120_hz")],
+    Figure(BENCH, "86% and 85% of the trials keep their success", TPUT + "physics_step.json",
+           paths(("paired_with_base", "180_hz", "same_success"), ("paired_with_base", "120_hz", "same_success")),
+           "{p[0]:.0f}% and {p[1]:.0f}% of the trials keep their success"),
     Figure(BENCH, "graph 223.1 trials/min at 0.494 CPU-s a trial, in-process 560.6 at 0.210 (2.51x)", ENGINES,
            paths(("batch", "graph", "trials_per_min"), ("batch", "graph", "cpu_s_per_trial"),
                  ("batch", "local", "trials_per_min"), ("batch", "local", "cpu_s_per_trial"), ("batch", "speedup")),
@@ -181,14 +179,31 @@ FIGURES = [
            TPUT + "under_load_smoke_collect.json",
            paths(("loaded", "trials"), ("quiet", "trials"), ("quiet", "wall_s"), ("loaded", "wall_s")),
            "{v[0]} of {v[1]} trials agree field by field ({v[2]:.0f} s quiet, {v[3]:.0f} s loaded)"),
-    Figure(BENCH, "98.7% [95.5, 99.6] agreement with the graph's truth on 157 grasps (0 false successes, "
-                  "2 false failures), 100.0% [97.6, 100.0] with the sim's own trial's", JUDGE,
-           paths((*MASK, "agreement"), (*MASK, "wilson95", 0), (*MASK, "wilson95", 1), ("judged",),
-                 (*MASK, "confusion", "false_success"), (*MASK, "confusion", "false_failure"),
-                 (*SIM_TRUTH, "agreement"), (*SIM_TRUTH, "wilson95", 0), (*SIM_TRUTH, "wilson95", 1)),
-           "{p[0]:.1f}% [{p[1]:.1f}, {p[2]:.1f}] agreement with the graph's truth on {v[3]} grasps "
-           "({v[4]} false successes, {v[5]} false failures), {p[6]:.1f}% [{p[7]:.1f}, {p[8]:.1f}] with the sim's "
-           "own trial's"),
+    Figure(BENCH, "100.0% [97.2, 100.0] agreement on 131 grasps (0 false successes, 0 false failures)", JUDGE,
+           paths(("against_truth", "agreement"), ("against_truth", "wilson95", 0), ("against_truth", "wilson95", 1),
+                 ("judged",), ("against_truth", "confusion", "false_success"),
+                 ("against_truth", "confusion", "false_failure")),
+           "{p[0]:.1f}% [{p[1]:.1f}, {p[2]:.1f}] agreement on {v[3]} grasps ({v[4]} false successes, {v[5]} false "
+           "failures)"),
+    *[Figure(BENCH, text, TPUT + f"graph_versions_0d4320f_4e803e9_{run}.json",
+             paths(("after_over_before",), ("before", "trials_per_min"), ("after", "trials_per_min"),
+                   ("before", "cpu_s_per_trial"), ("after", "cpu_s_per_trial"), ("outcomes", "compared"),
+                   ("outcomes", "differ")),
+             f"run {run}: " + "{v[0]:.3f} of the pace before ({v[1]:.1f} trials/min before, {v[2]:.1f} now; "
+             "{v[3]:.3f} and {v[4]:.3f} CPU-s a trial), {v[5]} trials compared field by field, {v[6]} differ")
+      for run, text in (("a", "run a: 0.976 of the pace before (327.2 trials/min before, 319.5 now; 0.335 and 0.343 "
+                              "CPU-s a trial), 300 trials compared field by field, 0 differ"),
+                        ("b", "run b: 0.997 of the pace before (359.6 trials/min before, 358.5 now; 0.302 and 0.303 "
+                              "CPU-s a trial), 300 trials compared field by field, 0 differ"))],
+    Figure(BENCH, "answer 26.6 / 58.6 ms median (150 patches), 1.2 / 3.1 ms at the box's centre; the last stage's "
+                  "training (4,777 examples) 21.7 / 54.4 s", TPUT + "policy_timing.json",
+           paths(("models", "one network", "answer", "median_ms"), ("models", "ensemble of 3", "answer", "median_ms"),
+                 ("models", "one network", "answer_centre", "median_ms"),
+                 ("models", "ensemble of 3", "answer_centre", "median_ms"),
+                 ("models", "one network", "stage_examples"), ("models", "one network", "stage_training_s"),
+                 ("models", "ensemble of 3", "stage_training_s")),
+           "answer {v[0]:.1f} / {v[1]:.1f} ms median (150 patches), {v[2]:.1f} / {v[3]:.1f} ms at the box's centre; "
+           "the last stage's training ({v[4]:,} examples) {v[5]:.1f} / {v[6]:.1f} s"),
     Figure(BENCH, "5,012 trials in 36.7 min; 146.0 trials/min in the first tenth, 144.9 in the last", SOAK,
            paths(("trials",), ("minutes",), ("rate_first_tenth",), ("rate_last_tenth",)),
            "{v[0]:,} trials in {v[1]:.1f} min; {v[2]:.1f} trials/min in the first tenth, {v[3]:.1f} in the last"),
