@@ -27,6 +27,8 @@ with one line naming the file and the key.
       rotate_theta: false                           # default no
       frozen: false                                 # default no (pretrained trunks only)
       patch_px: 0                                   # default 0: patches of the box's side; else a side in px
+      centre_patch: false                           # default no: the policy scores sampled patches; yes: the
+                                                    # box's centre alone
       members: 1                                    # default 1: one network; K: an ensemble of K
       keep_best: false                              # default no: the last epoch's weights
     policy: {n_patches: 150}                        # >= 1
@@ -250,6 +252,7 @@ class _Training(_Mapping):
     rotate_theta: Bool = False
     frozen: Bool = False
     patch_px: Annotated[Int, Field(ge=0)] = 0
+    centre_patch: Bool = False
     members: Annotated[Int, Field(ge=1)] = 1
     keep_best: Bool = False
 
@@ -323,7 +326,8 @@ class _ProfileFile(_Mapping):
             order=None if cur.order == "auto" else cur.order, stage_trials=cur.stage_trials,
             epsilon_post=cur.epsilon_post, epsilon_pre=cur.epsilon_pre,
             train=TrainConfig(
-                network=NetworkConfig(tr.trunk, tr.input_size, frozen=tr.frozen, patch_px=tr.patch_px),
+                network=NetworkConfig(tr.trunk, tr.input_size, frozen=tr.frozen, patch_px=tr.patch_px,
+                                      centre_patch=tr.centre_patch),
                 epochs=tr.epochs, batch_size=tr.batch_size, lr=tr.lr, new_weight=tr.new_weight,
                 val_fraction=tr.val_fraction, rotate_theta=tr.rotate_theta, members=tr.members,
                 keep_best=tr.keep_best, seed=self.seed,
