@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from scipy.stats import binomtest
 
-from cassl.report.stats import mcnemar_exact, mean_interval, paired_difference, rate_with_interval, wilson_interval
+from cassl.report.stats import (
+    mcnemar_exact,
+    mean_interval,
+    paired_difference,
+    paired_equivalence,
+    rate_with_interval,
+    wilson_interval,
+)
 
 
 @pytest.mark.parametrize("k,n", [(0, 10), (3, 10), (10, 10), (40, 300), (150, 300), (1, 1000)])
@@ -59,3 +66,18 @@ def test_mean_interval_is_clipped_to_the_range_of_the_quantity():
     assert mean_interval([0.9, 1.0])["ci95"] == pytest.approx([0.315, 1.0], abs=1e-3)  # t alone: [0.315, 1.585]
     assert mean_interval([0.0, 0.1])["ci95"] == pytest.approx([0.0, 0.685], abs=1e-3)
     assert mean_interval([-0.9, -1.0], (-1.0, 1.0))["ci95"] == pytest.approx([-1.0, -0.315], abs=1e-3)
+
+
+def test_paired_equivalence_shows_the_same_rate_only_with_enough_pairs():
+    # 30% discordant and balanced: 2,000 pairs show equivalence within 3 points, 300 cannot
+    assert paired_equivalence(300, 300, 2000, 0.03)["equivalent"]
+    small = paired_equivalence(45, 45, 300, 0.03)
+    assert not small["equivalent"] and small["difference"] == 0
+    # a real 5-point difference is not equivalent within 3, however many pairs
+    big = paired_equivalence(350, 250, 2000, 0.03)
+    assert big["difference"] == 0.05 and not big["equivalent"] and big["p_upper"] > 0.5
+    assert paired_equivalence(2, 1, 2000, 0.03) == {"difference": 0.0005, "margin": 0.03, "pairs": 2000,
+                                                    "a_only": 2, "b_only": 1, "p_lower": 0.0, "p_upper": 0.0,
+                                                    "equivalent": True}  # 3 discordant pairs cannot move 3 points
+    with pytest.raises(ValueError, match="need 0 <= discordant"):
+        paired_equivalence(5, 5, 8, 0.03)

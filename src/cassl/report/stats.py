@@ -35,6 +35,26 @@ def mcnemar_exact(a_only: int, b_only: int) -> float:
     return 1.0 if n == 0 else float(binomtest(a_only, n, 0.5).pvalue)
 
 
+def paired_equivalence(a_only: int, b_only: int, pairs: int, margin: float) -> dict:
+    """Two one-sided exact tests that A's and B's success rates on the same pairs differ by less than `margin`
+    (a rate): conditional on the discordant pairs m = a_only + b_only, a_only ~ Binomial(m, pi), and the difference
+    (a_only - b_only) / pairs lies within the margin for pi in ((1 - margin pairs / m) / 2, (1 + margin pairs / m)
+    / 2). Each p rejects one side; `equivalent` when both are below 0.05 (with m <= margin pairs no difference
+    beyond the margin is possible: both p are 0)."""
+    from scipy.stats import binomtest
+
+    if pairs <= 0 or not 0 < margin < 1 or a_only < 0 or b_only < 0 or a_only + b_only > pairs:
+        raise ValueError(f"need 0 <= discordant <= pairs > 0 and 0 < margin < 1, got {a_only}, {b_only}, {pairs}, "
+                         f"{margin}")
+    m = a_only + b_only
+    half = margin * pairs / m / 2 if m else math.inf
+    low, high = 0.5 - half, 0.5 + half
+    p_low = 0.0 if low <= 0 else float(binomtest(a_only, m, low, alternative="greater").pvalue)
+    p_high = 0.0 if high >= 1 else float(binomtest(a_only, m, high, alternative="less").pvalue)
+    return {"difference": (a_only - b_only) / pairs, "margin": margin, "pairs": pairs, "a_only": a_only,
+            "b_only": b_only, "p_lower": p_low, "p_upper": p_high, "equivalent": max(p_low, p_high) < 0.05}
+
+
 def paired_difference(a: Sequence[int], b: Sequence[int], resamples: int = 10000, seed: int = 0) -> dict:
     """Success of A minus B on the same placements (0/1 each): the difference, its 95% bootstrap interval
     over placements (percentile), the discordant counts and the exact McNemar p-value.
