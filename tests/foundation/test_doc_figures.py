@@ -195,6 +195,14 @@ FIGURES = [
                               "CPU-s a trial), 300 trials compared field by field, 0 differ"),
                         ("b", "run b: 0.997 of the pace before (359.6 trials/min before, 358.5 now; 0.302 and 0.303 "
                               "CPU-s a trial), 300 trials compared field by field, 0 differ"))],
+    Figure(BENCH, "graph 23.9% [22.1, 25.8], in-process 23.9% [22.0, 25.8]; 1 and 0 discordant pairs, both p = 0; "
+                  "2 of 2,000 trials differ in any field", TPUT + "engine_equivalence.json",
+           paths(("success", "graph", "rate"), ("success", "graph", "ci95", 0), ("success", "graph", "ci95", 1),
+                 ("success", "local", "rate"), ("success", "local", "ci95", 0), ("success", "local", "ci95", 1),
+                 ("equivalence", "a_only"), ("equivalence", "b_only"), ("equivalence", "p_lower"),
+                 ("equivalence", "p_upper"), ("differ",), ("trials",)),
+           "graph {p[0]:.1f}% [{p[1]:.1f}, {p[2]:.1f}], in-process {p[3]:.1f}% [{p[4]:.1f}, {p[5]:.1f}]; {v[6]} and "
+           "{v[7]} discordant pairs, both p = {v[8]:.0f}; {v[10]} of {v[11]:,} trials differ in any field"),
     Figure(BENCH, "answer 26.6 / 58.6 ms median (150 patches), 1.2 / 3.1 ms at the box's centre; the last stage's "
                   "training (4,777 examples) 21.7 / 54.4 s", TPUT + "policy_timing.json",
            paths(("models", "one network", "answer", "median_ms"), ("models", "ensemble of 3", "answer", "median_ms"),
