@@ -52,8 +52,8 @@ class Variant:
     """One change to a learner: TrainConfig fields (or batch_trials) over the learner `against`, scored against
     it; changes None: the modal greedy control vector of `against`, held constant (with `centre`, at the box's
     centre instead of a random patch in it), or with `prior` `against`'s own network answering with a prior toward
-    its modal greedy vector on the batch it trained on (no evaluation trial chooses it), or with `bins` that vector
-    held constant at the box's centre (the same for every seed). `also`: learners it is scored against too."""
+    its modal greedy vector on the batch it trained on (no evaluation trial chooses it); `bins` holds that vector
+    constant instead of the modal one (the same for every seed). `also`: learners it is scored against too."""
 
     what: str
     changes: dict | None
@@ -61,7 +61,7 @@ class Variant:
     centre: bool = False
     also: tuple[str, ...] = ()  # further learners it is paired against, seed by seed
     prior: float = 0.0  # changes None: `against`'s network with a prior of this logit toward its own batch's modal
-    bins: tuple[int, ...] = ()  # changes None: this control vector held constant at the box's centre, every seed
+    bins: tuple[int, ...] = ()  # changes None: this control vector held constant instead, the same for every seed
 
 
 VARIANTS = {
@@ -105,7 +105,7 @@ VARIANTS = {
         "paper_batch_centre", also=("paper_batch_modal_centre",), prior=b) for b in (0.5, 1.0, 2.0)},
     "ceiling_constant": Variant("docs/results/ceiling's centre constant (9, 4, 5, 2, 0, 12: the first paper batch's "
                                 "seed-0 modal vector), held constant at the box's centre, the same for every seed",
-                                None, "paper_batch_centre", bins=(9, 4, 5, 2, 0, 12)),
+                                None, "paper_batch_centre", centre=True, bins=(9, 4, 5, 2, 0, 12)),
     "paper_batch_centre_ens3": Variant("paper_batch_centre as an ensemble of three networks (seeds s, s+1, s+2), "
                                        "each bin's probability their mean",
                                        {"batch_trials": 1960, "centre_patch": True, "members": 3},
@@ -262,18 +262,12 @@ def main() -> None:
                         batch, VARIANTS[variant.against].changes), profile.n_patches)}
                 else:
                     timing = {"prior_bins": list(load_checkpoint(checkpoint).model.config.prior_bins)}
-            elif changes is None and variant.bins:
-                folder.mkdir(parents=True, exist_ok=True)
-                trained_as = load_checkpoint(args.work / f"{variant.against}-s{seed}" / "model.pt").train
-                save_constant_policy(checkpoint, replace(trained_as, network=replace(trained_as.network,
-                                                                                      centre_patch=True)), variant.bins)
-                timing = {"constant_bins": list(variant.bins)}
             elif changes is None:
                 learned = results[variant.against]["runs"].get(seed, {}).get("records")
-                if learned is None:
+                if learned is None and not variant.bins:
                     continue  # offline: the learner has no evaluation to take its modal vector from
                 folder.mkdir(parents=True, exist_ok=True)
-                bins = modal_bins(np.array([r.bins for r in learned]))
+                bins = np.array(variant.bins) if variant.bins else modal_bins(np.array([r.bins for r in learned]))
                 trained_as = load_checkpoint(args.work / f"{variant.against}-s{seed}" / "model.pt").train
                 if variant.centre:
                     trained_as = replace(trained_as, network=replace(trained_as.network, centre_patch=True))

@@ -12,8 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
-from cassl_learner.controls import CONTROLS
-from cassl_sim.gym_env import MODE, GraspEnv, NotDetected
+from cassl_sim.gym_env import HIGH, LOW, MODE, GraspEnv, NotDetected
 
 
 @dataclass(frozen=True)
@@ -32,9 +31,8 @@ class Grasp:
 
 def sobol_controls(n: int, seed: int) -> np.ndarray:
     """The first n points of a scrambled Sobol sequence over Table I (mode: the third of [0, 1) it falls in)."""
-    points = qmc.Sobol(d=len(CONTROLS), scramble=True, seed=seed).random_base2(max(0, math.ceil(math.log2(max(n, 1)))))
-    low, high = np.array([c.low for c in CONTROLS]), np.array([c.high for c in CONTROLS])
-    values = low + points[:n] * (high - low)
+    points = qmc.Sobol(d=len(LOW), scramble=True, seed=seed).random_base2(max(0, math.ceil(math.log2(max(n, 1)))))
+    values = LOW + points[:n] * (HIGH - LOW)
     values[:, MODE] = np.minimum(2, np.floor(points[:n, MODE] * 3))
     return values
 

@@ -25,8 +25,6 @@ from grasps import quasi_random  # noqa: E402
 from cassl.experiment.objects import object_splits  # noqa: E402
 from cassl.orchestrator import answers  # noqa: E402
 from cassl.report.stats import wilson_interval  # noqa: E402
-from cassl_base.camera import Camera  # noqa: E402
-from cassl_base.judge import judge, moved_share, object_mask  # noqa: E402
 from cassl_sim.gym_env import GraspEnv  # noqa: E402
 from cassl_sim.robot import SimRobot  # noqa: E402
 
@@ -44,12 +42,8 @@ class BothJudges:
         truth, detail = self.robot.held(placed, seen)
         depth_after = self.robot.frame()[1]
         with self.robot.lock:
-            fingers = answers.fingers_closing_on_something(self.robot.hand.status())
-        intr, position, rotation = self.robot.camera()
-        camera = Camera(intr.fx, intr.fy, intr.cx, intr.cy, position, rotation)
-        obj, box = seen.target, seen.target.bbox
-        mask = object_mask(seen.depth, (box.x_offset, box.y_offset, box.width, box.height), camera, obj.table_height)
-        sensed = judge(fingers, moved_share(mask, seen.depth, depth_after))
+            status = self.robot.hand.status()
+        sensed = answers.sensed(status, seen, depth_after, self.robot.camera())
         self.verdict = {"judge": sensed.success, "detail": sensed.detail, "truth": truth,
                         "camera_decided": sensed.fingers >= 1 and not sensed.success}
         return truth, detail

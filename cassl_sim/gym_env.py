@@ -124,7 +124,8 @@ class GraspEnv(gym.Env):
         pose = _upright(*options["pose"]) if "pose" in options else None
         if "object_id" in options and options["object_id"] not in self.catalogue:
             raise ValueError(f"unknown object {options['object_id']!r}")
-        for _ in range(PLACEMENT_TRIES if not {"placement", "pose"} & set(options) else 1):
+        placed_as_asked = bool({"placement", "pose"} & set(options))
+        for _ in range(1 if placed_as_asked else PLACEMENT_TRIES):
             object_id = str(options.get("object_id", self.objects[int(self.np_random.integers(len(self.objects)))]))
             placement = int(options.get("placement", self.np_random.integers(2 ** 32)))
             trial = PlannedTrial(self.episode, int(Phase.EVALUATION), 0, -1, object_id, placement)
@@ -136,7 +137,7 @@ class GraspEnv(gym.Env):
                 continue
             self._scene = (trial, reset_at, placed, seen, self._observation(seen))
             return self._scene[4], {"object_id": object_id, "seed": trial.seed}
-        raise NotDetected("the placement was not detected" if {"placement", "pose"} & set(options) else
+        raise NotDetected("the placement was not detected" if placed_as_asked else
                            f"no placement of {PLACEMENT_TRIES} was detected")
 
     def step(self, action: dict):

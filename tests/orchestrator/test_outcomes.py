@@ -22,7 +22,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E
 from cassl.experiment.plan import PlannedTrial  # noqa: E402
 from cassl.experiment.profile import load_profile  # noqa: E402
 from cassl.experiment.steps import Sampling  # noqa: E402
-from cassl.orchestrator import judges as judges_module  # noqa: E402
+from cassl.orchestrator import answers as answers_module  # noqa: E402
 from cassl.orchestrator import trial as trial_module
 from cassl.orchestrator.executor import GraphExecutor  # noqa: E402
 from cassl.orchestrator.failures import NodeTimeout, Rejected  # noqa: E402
@@ -408,7 +408,7 @@ def sensed(ros_node, monkeypatch):
         mask[y:y + h, x:x + w] = True
         return mask
 
-    monkeypatch.setattr(judges_module, "object_mask", box_mask)
+    monkeypatch.setattr(answers_module, "object_mask", box_mask)  # where the sensed judge looks it up
     yield from _graph(ros_node, monkeypatch, "sensed")
 
 

@@ -14,7 +14,9 @@ from cassl.experiment.steps import Sampling
 from cassl.orchestrator.failures import TrialFailed
 from cassl.orchestrator.trial import Decision, Seen
 from cassl_base import description as rd
+from cassl_base.camera import Camera, Intrinsics
 from cassl_base.codes import PolicyMode
+from cassl_base.judge import JudgeConfig, Verdict, judge, moved_share, object_mask
 from cassl_base.motion import LIFT_HEIGHT
 from cassl_learner import samplers
 from cassl_learner.controls import values_of
@@ -79,6 +81,18 @@ def fingers_closing_on_something(status: Status) -> int:
     """How many fingers the hand's status calls stopped on an object while closing."""
     closing = ObjectDetectionStatus.OBJECT_DETECTED_CLOSING
     return sum(getattr(status, f"finger_{f}_object_detection").status == closing for f in rd.FINGERS)
+
+
+def sensed(status: Status, seen: Seen, depth_after: np.ndarray, camera: tuple[Intrinsics, np.ndarray, np.ndarray],
+           config: JudgeConfig = JudgeConfig()) -> Verdict:
+    """The sensed judge's verdict: the fingers the hand's status calls stopped on something while closing, and the
+    share of the target's pixels (its box's, standing above the table in the detection's depth) that read another
+    depth after the lift; `camera` the head camera's intrinsics, position and rotation in base_link."""
+    intr, position, rotation = camera
+    obj, box = seen.target, seen.target.bbox
+    mask = object_mask(seen.depth, (box.x_offset, box.y_offset, box.width, box.height),
+                       Camera(intr.fx, intr.fy, intr.cx, intr.cy, position, rotation), obj.table_height, config)
+    return judge(fingers_closing_on_something(status), moved_share(mask, seen.depth, depth_after, config), config)
 
 
 def risen(placed: Pose, poses: list[Pose]) -> tuple[bool, str]:

@@ -10,15 +10,14 @@ from geometry_msgs.msg import Pose
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
-from cassl.orchestrator.answers import fingers_closing_on_something, risen
+from cassl.orchestrator.answers import risen, sensed
 from cassl.orchestrator.calls import Caller
 from cassl.orchestrator.failures import NodeTimeout, TrialFailed
 from cassl.orchestrator.scene_client import SceneClient
 from cassl.orchestrator.sensors import Sensors
 from cassl.orchestrator.trial import Seen
-from cassl_base.camera import Camera
 from cassl_base.image_conversion import depth_metres
-from cassl_base.judge import JudgeConfig, judge, moved_share, object_mask
+from cassl_base.judge import JudgeConfig
 from cassl_msgs.msg import GraspTrial
 from cassl_msgs.srv import SceneCommand
 
@@ -63,12 +62,5 @@ class SensedJudge:
         if status is None or after is None:
             raise NodeTimeout(f"no {self.namespace}/gripper/status or depth frame after the lift within "
                               f"{max(self.hand_timeout, self.frame_timeout):g} s")
-        intr, position, rotation = self.scene.camera()
-        camera = Camera(intr.fx, intr.fy, intr.cx, intr.cy, position, rotation)
-        obj = seen.target
-        box = obj.bbox
-        mask = object_mask(seen.depth, (box.x_offset, box.y_offset, box.width, box.height), camera,
-                           obj.table_height, self.config)
-        verdict = judge(fingers_closing_on_something(status),
-                        moved_share(mask, seen.depth, depth_metres(after), self.config), self.config)
+        verdict = sensed(status, seen, depth_metres(after), self.scene.camera(), self.config)
         return verdict.success, f"object lost during lift: {verdict.detail}"
